@@ -1,0 +1,138 @@
+"""The ``treadsim`` command: run, check and plot scenario files.
+
+Exit codes: 0 success, 1 numerical failure (or an interrupted run, whose completed
+points are saved), 2 bad input. User errors are one line on stderr, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from . import __version__
+from .errors import TreadsimError
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+logger = logging.getLogger("treadsim")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(levelname)s: %(message)s", stream=sys.stderr)
+    try:
+        return int(args.func(args))
+    except TreadsimError as err:
+        print(f"treadsim: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (FileExistsError, FileNotFoundError, IsADirectoryError) as err:
+        print(f"treadsim: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="treadsim", description=(
+        "Contact-patch simulator of a rolling rubber wheel (brush model, LAT100 disk)."))
+    p.add_argument("--version", action="version", version=f"treadsim {__version__}")
+    p.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="solve every test of a scenario file")
+    run.add_argument("scenario", type=Path, help="scenario file (TOML)")
+    run.add_argument("-o", "--output", type=Path,
+                     help="results file (HDF5); default: <scenario name>.h5")
+    run.add_argument("--plots", type=Path, metavar="DIR",
+                     help="folder for the plots; default: <output stem>_plots")
+    run.add_argument("--no-plots", action="store_true", help="write no plots")
+    run.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    run.add_argument("--threads", type=int, default=None,
+                     help="threads for the numerical kernels (default: all cores)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.set_defaults(func=_run)
+
+    check = sub.add_parser("check", help="validate a scenario; print it in SI units")
+    check.add_argument("scenario", type=Path)
+    check.set_defaults(func=_check)
+
+    plot = sub.add_parser("plot", help="plots from a results file")
+    plot.add_argument("results", type=Path, help="results file (HDF5)")
+    plot.add_argument("-o", "--output", type=Path, metavar="DIR",
+                      help="folder for the plots; default: <results stem>_plots")
+    plot.set_defaults(func=_plot)
+    return p
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .hdf5 import write_result
+    from .scenario import load_scenario
+    from .solve import solve
+
+    scenario = load_scenario(args.scenario)
+    out: Path = args.output or Path(f"{scenario.name}.h5")
+    if out.exists() and not args.overwrite:
+        raise FileExistsError(f"{out} exists; use --overwrite to replace it")
+    if args.threads is not None and args.threads < 1:
+        raise TreadsimError(f"--threads must be >= 1 (got {args.threads})")
+    result = solve(scenario, threads=args.threads,
+                   progress=None if args.no_progress else _ProgressBars())
+    write_result(result, out, overwrite=args.overwrite)
+    print(f"wrote {out} ({len(result.tests)} test(s), status {result.status}, "
+          f"run {result.stats.run_time:.3g} s, compile {result.stats.compile_time:.3g} s)")
+    if not args.no_plots:
+        from .plots import plot_result
+        folder = args.plots or out.with_name(f"{out.stem}_plots")
+        paths = plot_result(result, folder)
+        print(f"wrote {len(paths)} plot(s) to {folder}")
+    if not result.success:
+        print(f"treadsim: {result.message}", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+class _ProgressBars:
+    """One tqdm bar per test, on stderr."""
+
+    def __init__(self) -> None:
+        self._bars: dict[str, object] = {}
+
+    def __call__(self, test: str, done: int, total: int) -> None:
+        from tqdm import tqdm
+        bar = self._bars.get(test)
+        if bar is None:
+            bar = self._bars[test] = tqdm(total=total, desc=test, unit="pt", leave=True,
+                                          file=sys.stderr, disable=None)
+        bar.update(done)  # type: ignore[attr-defined]
+        if bar.n >= total:  # type: ignore[attr-defined]
+            bar.close()  # type: ignore[attr-defined]
+
+
+def _check(args: argparse.Namespace) -> int:
+    from .scenario import describe, load_scenario
+
+    print(describe(load_scenario(args.scenario)))
+    return EXIT_OK
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from .hdf5 import read_result
+    from .plots import plot_result
+
+    if not args.results.exists():
+        raise FileNotFoundError(f"{args.results}: no such results file")
+    try:
+        result = read_result(args.results)
+    except (OSError, KeyError) as exc:
+        raise TreadsimError(f"{args.results}: not a treadsim results file ({exc})") from None
+    folder = args.output or args.results.with_name(f"{args.results.stem}_plots")
+    paths = plot_result(result, folder)
+    print(f"wrote {len(paths)} plot(s) to {folder}")
+    return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,151 @@
+"""Result objects returned by :func:`treadsim.solve` and :func:`treadsim.read_result`.
+
+A run gives a :class:`Result` holding one :class:`TestResult` per ``[[test]]`` of the
+scenario. All arrays are SI, float64, 1-D of length ``n_points`` (steady: points of the
+sweep, stored flat; transient: steps along the rolled distance). The HDF5 dataset name
+and unit of every array are in :data:`SERIES`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["Status", "TestKind", "ContactFields", "TestResult", "RunStats", "Result", "SERIES",
+           "INPUTS"]
+
+
+class Status(StrEnum):
+    """Outcome of a run or of one test."""
+
+    SUCCESS = "success"
+    FAILED = "failed"            # a numerical failure: some point did not converge
+    INTERRUPTED = "interrupted"  # stopped by the user; completed points are kept
+
+
+class TestKind(StrEnum):
+    STEADY = "steady"
+    TRANSIENT = "transient"
+
+
+INPUTS = ("slip_angle", "slip_ratio", "camber", "speed", "load")
+"""Inputs that a steady test may sweep (attribute names of :class:`TestResult`)."""
+
+# attribute name -> (HDF5 dataset name, unit, description)
+SERIES: dict[str, tuple[str, str, str]] = {
+    "slip_angle": ("slip_angle", "rad", "slip angle alpha"),
+    "slip_ratio": ("slip_ratio", "1", "slip ratio kappa"),
+    "camber": ("camber", "rad", "camber angle gamma"),
+    "speed": ("speed", "m/s", "travel speed of the surface at the contact centre"),
+    "load": ("load", "N", "vertical load"),
+    "fx": ("Fx", "N", "longitudinal force"),
+    "fy": ("Fy", "N", "lateral force"),
+    "fz": ("Fz", "N", "vertical force"),
+    "mz": ("Mz", "N*m", "aligning moment about the contact centre"),
+    "pneumatic_trail": ("pneumatic_trail", "m", "-Mz/Fy, NaN where Fy = 0"),
+    "stationary_fraction": ("stationary_fraction", "1", "stick share of the loaded area"),
+    "frictional_power": ("frictional_power", "W", "power dissipated by sliding"),
+    "distance": ("distance", "m", "rolled distance"),
+    "time": ("time", "s", "time since the start of the test"),
+    "passes": ("passes", "1", "contact passes used to reach steady state (0: closed form)"),
+    "converged": ("converged", "1", "point reached steady state"),
+}
+
+
+@dataclass(frozen=True)
+class ContactFields:
+    """Contact-patch fields of every point of a test.
+
+    Shapes: ``x`` (n_points, n_x), ``y`` (n_points, n_y) cell centres [m] (the patch
+    changes size with load); the others ``(n_points, n_y, n_x)``: deflections ``ex``, ``ey`` [m], ``stick`` (bool),
+    vertical pressure ``qz`` [Pa, force per unit area], slip velocities of the bristle
+    bases ``vsx``, ``vsy`` [m/s].
+    """
+
+    x: FloatArray
+    y: FloatArray
+    ex: FloatArray
+    ey: FloatArray
+    stick: NDArray[np.bool_]
+    qz: FloatArray
+    vsx: FloatArray
+    vsy: FloatArray
+
+    NAMES = ("ex", "ey", "stick", "qz", "vsx", "vsy")
+    UNITS = {"x": "m", "y": "m", "ex": "m", "ey": "m", "stick": "1", "qz": "Pa",
+             "vsx": "m/s", "vsy": "m/s"}
+
+
+@dataclass(frozen=True)
+class TestResult:
+    """Outputs of one test; every array has shape (n_points,)."""
+
+    name: str
+    kind: TestKind
+    method: str
+    swept: tuple[str, ...]   # names (from INPUTS) of the inputs swept, in sweep order
+    slip_angle: FloatArray
+    slip_ratio: FloatArray
+    camber: FloatArray
+    speed: FloatArray
+    load: FloatArray
+    fx: FloatArray
+    fy: FloatArray
+    fz: FloatArray
+    mz: FloatArray
+    pneumatic_trail: FloatArray
+    stationary_fraction: FloatArray
+    frictional_power: FloatArray
+    passes: NDArray[np.int64]
+    converged: NDArray[np.bool_]
+    distance: FloatArray | None = None
+    time: FloatArray | None = None
+    fields: ContactFields | None = None
+    status: Status = Status.SUCCESS
+    message: str = ""
+
+    @property
+    def n_points(self) -> int:
+        return int(self.fy.shape[0])
+
+    def series(self) -> dict[str, np.ndarray]:
+        """All arrays present, keyed by attribute name (see :data:`SERIES`)."""
+        return {k: getattr(self, k) for k in SERIES if getattr(self, k) is not None}
+
+
+@dataclass(frozen=True)
+class RunStats:
+    """Wall times of a run [s]; compilation (first calls of the kernels) kept apart."""
+
+    compile_time: float = 0.0
+    run_time: float = 0.0
+    test_times: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Result:
+    """Everything a run produced; what :func:`treadsim.write_result` stores."""
+
+    success: bool
+    status: Status
+    message: str
+    tests: tuple[TestResult, ...]
+    stats: RunStats
+    scenario_name: str
+    scenario_text: str
+    scenario_sha256: str
+    treadsim_version: str
+    created: str
+
+    def test(self, name: str) -> TestResult:
+        """The test called ``name``."""
+        for t in self.tests:
+            if t.name == name:
+                return t
+        known = ", ".join(repr(t.name) for t in self.tests)
+        raise KeyError(f"no test named {name!r} in this result (tests: {known})")

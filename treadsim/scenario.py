@@ -1,0 +1,277 @@
+"""Reading scenario files: TOML text -> validated :class:`Scenario` in SI units.
+
+``load_scenario(path)`` is the only entry point that touches a file. Every mistake comes
+back as one :class:`~treadsim.errors.ScenarioError` line naming the file, the line (where
+it can be found), the dotted key, what was expected and what was found.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from .errors import ScenarioError, did_you_mean
+from .scenario_schema import Scenario, SteadyTest, TransientTest
+
+__all__ = ["Scenario", "load_scenario", "loads_scenario", "dotted"]
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file.
+
+    Raises:
+        ScenarioError: the file is missing, is not TOML, or any value is invalid.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError("scenario file not found", file=str(p)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"cannot be read ({exc})", file=str(p)) from None
+    return loads_scenario(text, source=str(p))
+
+
+def loads_scenario(text: str, source: str = "<string>") -> Scenario:
+    """Validate scenario text; ``source`` names it in messages and resolves relative paths."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        m = re.search(r"\(at line (\d+), column \d+\)", str(exc))
+        line = int(m.group(1)) if m else None
+        raise ScenarioError(f"is not valid TOML: {exc}", file=source, line=line) from None
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise _first_error(exc, text, source) from None
+    scenario = scenario.model_copy(update={"source_text": text, "source_path": source})
+    try:
+        _check_consistency(scenario)
+    except ScenarioError as err:
+        raise err.located(source, _find_line(text, _loc_of_key(err.key))) from None
+    return scenario
+
+
+# --------------------------------------------------------------------------- cross-table checks
+
+
+def _check_consistency(scenario: Scenario) -> None:
+    from .pressure_map import check_pressure_map
+    from .solvers import get_method
+
+    contact = scenario.contact
+    hl = contact.half_length
+    if hl.mode == "table":
+        lo, hi = hl.load[0], hl.load[-1]  # type: ignore[index]
+        for i, test in enumerate(scenario.test):
+            for load in _loads(test):
+                if not lo <= load <= hi:
+                    raise ScenarioError(
+                        f"{load:.6g} N lies outside the measured range of "
+                        f"contact.half_length.load [{lo:.6g}, {hi:.6g}] N; extend the table",
+                        key=f"test[{i}].load")
+    if contact.pressure.kind == "map":
+        check_pressure_map(contact.pressure.map or "", scenario.source_path)
+    get_method(scenario.scenario.solver).check(scenario)
+
+
+def _loads(test: SteadyTest | TransientTest) -> Sequence[float]:
+    loads = list(test.load)
+    if isinstance(test, TransientTest) and test.program and test.program.load:
+        loads += list(test.program.load)
+    return loads
+
+
+# --------------------------------------------------------------------------- messages
+
+
+def dotted(loc: Sequence[str | int]) -> str:
+    """``('test', 0, 'slip_angle')`` -> ``'test[0].slip_angle'``."""
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def _loc_of_key(key: str | None) -> tuple[str | int, ...]:
+    if not key:
+        return ()
+    loc: list[str | int] = []
+    for part in key.split("."):
+        m = re.fullmatch(r"([^\[]+)((?:\[\d+\])*)", part)
+        if not m:
+            return tuple(loc)
+        loc.append(m.group(1))
+        loc.extend(int(i) for i in re.findall(r"\[(\d+)\]", m.group(2)))
+    return tuple(loc)
+
+
+_TAGS = {"steady", "transient"}
+
+
+def _clean_loc(loc: Sequence[str | int]) -> tuple[str | int, ...]:
+    """Drop pydantic's union tags and validator names from an error location."""
+    out: list[str | int] = []
+    for i, part in enumerate(loc):
+        if isinstance(part, str) and i > 0 and isinstance(loc[i - 1], int) and part in _TAGS:
+            continue
+        if isinstance(part, str) and ("[" in part or "function-" in part):
+            continue
+        out.append(part)
+    return tuple(out)
+
+
+def _model_at(loc: Sequence[str | int]) -> list[type[BaseModel]]:
+    """Models whose fields are the valid keys of the table at ``loc``."""
+    models: list[type[BaseModel]] = [Scenario]
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        nxt: list[type[BaseModel]] = []
+        for m in models:
+            field = m.model_fields.get(part)
+            if field is None:
+                continue
+            nxt.extend(_models_in(field.annotation))
+        models = nxt
+    return models
+
+
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    found: list[type[BaseModel]] = []
+    for arg in getattr(annotation, "__args__", ()) or ():
+        found.extend(_models_in(arg))
+    for meta in getattr(annotation, "__metadata__", ()) or ():
+        found.extend(_models_in(meta))
+    return found
+
+
+_HIDDEN_KEYS = {"source_text", "source_path", "kind"}
+
+
+def _first_error(exc: ValidationError, text: str, source: str) -> ScenarioError:
+    err = exc.errors(include_url=False)[0]
+    loc = _clean_loc(err["loc"])
+    kind = err["type"]
+    line = _find_line(text, loc)
+    if kind == "extra_forbidden":
+        table, key = loc[:-1], str(loc[-1])
+        keys = {k for m in _model_at(table) for k in m.model_fields} - _HIDDEN_KEYS
+        if table in ((), ("scenario",)) or "kind" not in keys:
+            keys |= {"kind"} if table and table[0] in ("test", "machine") else set()
+        return ScenarioError(f"unknown key {dotted(loc)}{did_you_mean(key, keys)}",
+                             file=source, line=line)
+    if kind == "missing":
+        return ScenarioError("is required but missing", file=source, key=dotted(loc), line=line)
+    if kind in ("value_error", "assertion_error"):
+        detail = str(err["ctx"]["error"]) if "ctx" in err else err["msg"]
+    elif kind == "literal_error":
+        detail = f"must be {err['ctx']['expected']} (got {err['input']!r})"
+    elif kind == "union_tag_invalid":
+        detail = (f"kind must be 'steady' or 'transient' (got {err['ctx']['tag']!r})")
+    elif kind == "string_pattern_mismatch":
+        detail = ("must be a name without '/' that does not start with '.' or a space "
+                  f"(got {err['input']!r})")
+    elif kind == "too_short":
+        detail = "must not be empty"
+    else:
+        msg = err["msg"].replace("Input should be", "must be")
+        detail = f"{msg[0].lower()}{msg[1:]} (got {err['input']!r})"
+    return ScenarioError(detail, file=source, key=dotted(loc) or None, line=line)
+
+
+_HEADER = re.compile(r"^\s*(\[\[?)\s*([A-Za-z0-9_.\-\" ]+?)\s*\]\]?")
+_KEY = re.compile(r"^\s*([A-Za-z0-9_\-]+)\s*=")
+
+
+def _find_line(text: str, loc: Sequence[str | int]) -> int | None:
+    """Line (1-based) of the key at ``loc``, or of its table's header; None if unknown."""
+    if not loc:
+        return None
+    target = tuple(loc)
+    counts: dict[str, int] = {}
+    table: tuple[str | int, ...] = ()
+    best: tuple[int, int] | None = None   # (matched length, line)
+
+    def consider(path: tuple[str | int, ...], lineno: int) -> None:
+        nonlocal best
+        n = len(path)
+        if n and target[:n] == path and (best is None or n > best[0]):
+            best = (n, lineno)
+
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0]
+        h = _HEADER.match(line)
+        if h:
+            parts = [p.strip().strip('"') for p in h.group(2).split(".")]
+            if h.group(1) == "[[":
+                counts[parts[0]] = counts.get(parts[0], -1) + 1
+                table = (parts[0], counts[parts[0]], *parts[1:])
+            elif parts[0] in counts and len(parts) > 1:
+                table = (parts[0], counts[parts[0]], *parts[1:])
+            else:
+                table = tuple(parts)
+            consider(table, lineno)
+            continue
+        k = _KEY.match(line)
+        if k:
+            consider((*table, k.group(1)), lineno)
+    return best[1] if best else None
+
+
+# --------------------------------------------------------------------------- describe
+
+_SI_UNITS = {
+    "radius": "m", "width": "m", "half_width": "m", "value": "m", "length": "m",
+    "reference": "m", "thickness": "m", "track_radius": "m", "disk_radius": "m",
+    "distance": "m", "load": "N", "reference_load": "N", "speed": "m/s", "v_c": "m/s",
+    "slip_angle": "rad", "camber": "rad", "kb": "N/m^2", "k_area": "N/m^3",
+    "shear_modulus": "Pa", "cornering_stiffness": "N/rad", "a_mu": "s/m",
+    "loss_frequency": "Hz",
+}
+
+
+def describe(scenario: Scenario) -> str:
+    """The resolved scenario in SI units, one ``key = value unit`` per line."""
+    from .points import free_rolling, steady_points
+
+    lines = [f"# {scenario.source_path or scenario.name}: valid; all values in SI units"]
+
+    def walk(prefix: str, value: Any) -> None:
+        if isinstance(value, dict):
+            for k, v in value.items():
+                if v is not None:
+                    walk(f"{prefix}.{k}" if prefix else k, v)
+            return
+        unit = _SI_UNITS.get(prefix.rsplit(".", 1)[-1], "")
+        if isinstance(value, list | tuple) and len(value) > 6:
+            text = f"{len(value)} values from {value[0]:.6g} to {value[-1]:.6g}"
+        elif isinstance(value, list | tuple):
+            shown = ", ".join(f"{v:.6g}" if isinstance(v, float) else repr(v) for v in value)
+            text = f"[{shown}]"
+        else:
+            text = f"{value:.6g}" if isinstance(value, float) else repr(value)
+        lines.append(f"{prefix} = {text}{' ' + unit if unit else ''}")
+
+    data = scenario.model_dump(exclude={"source_text", "source_path", "test"})
+    walk("", data)
+    b = scenario.contact.half_width
+    kb = scenario.tread.stiffness_per_length(b)
+    lines.append(f"# resolved: kb = {kb:.6g} N/m^2 (per unit length), "
+                 f"k_area = {scenario.tread.stiffness_per_area(b):.6g} N/m^3")
+    for i, test in enumerate(scenario.test):
+        walk(f"test[{i}]", test.model_dump())
+        pts = steady_points(test, scenario)
+        loads = sorted(set(pts.load.tolist()))
+        a = ", ".join(f"{scenario.contact.half_length.at(f, kb):.6g}" for f in loads)
+        free = " (free rolling: F_x = 0)" if free_rolling(test, scenario) else ""
+        lines.append(f"# test[{i}] {test.name!r}: {pts.n_points} point(s){free}; "
+                     f"half length a = [{a}] m at load [{', '.join(f'{f:.6g}' for f in loads)}] N")
+    return "\n".join(lines)

@@ -1,0 +1,475 @@
+"""The scenario-file schema: pydantic models that turn TOML tables into SI values.
+
+Each table of a scenario file is one model below; every dimensioned value is converted
+to SI by :func:`treadsim.units.to_si` as it is validated, so a validated
+:class:`Scenario` holds plain floats in m, N, s, rad and Pa. The file format is
+documented in ``docs/scenario-format.md``; reading files is :mod:`treadsim.scenario`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+
+from . import units as u
+
+__all__ = ["Scenario", "SteadyTest", "TransientTest", "Program", "HalfLength", "Pressure",
+           "Friction", "FRICTION_PARAMETERS", "SWEEPABLE"]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, arbitrary_types_allowed=True)
+
+
+def _quantity(dimension: u.Dimension) -> BeforeValidator:
+    return BeforeValidator(lambda v: u.to_si(v, dimension))
+
+
+def _positive(v: float) -> float:
+    if not v > 0.0:
+        raise ValueError(f"must be > 0 (got {v:.6g} in SI units)")
+    return v
+
+
+def _number(v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ValueError(f"must be a plain number (got {v!r})")
+    if not math.isfinite(v):
+        raise ValueError(f"must be finite (got {v!r})")
+    return float(v)
+
+
+Length = Annotated[float, _quantity(u.LENGTH), BeforeValidator(lambda v: v)]
+PositiveLength = Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, u.LENGTH)))]
+PositiveForce = Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, u.FORCE)))]
+PositiveSpeed = Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, u.SPEED)))]
+
+
+def _positive_q(dim: u.Dimension) -> Any:
+    return Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, dim)))]
+
+
+def _mu(v: Any) -> float:
+    x = _number(v)
+    if not 0.0 < x <= 5.0:
+        raise ValueError(f"must be in (0, 5] (got {x!r})")
+    return x
+
+
+Mu = Annotated[float, BeforeValidator(_mu)]
+Number = Annotated[float, BeforeValidator(_number)]
+
+
+# --------------------------------------------------------------------------- sweeps
+
+
+def _sweep(dimension: u.Dimension | None, positive: bool) -> BeforeValidator:
+    """A scalar, a list, or ``{start, stop, num}`` -> a tuple of SI floats."""
+
+    def convert(item: Any) -> float:
+        x = _number(item) if dimension is None else u.to_si(item, dimension)
+        if positive and not x > 0.0:
+            unit = "" if dimension is None else f" {dimension.si_unit}"
+            raise ValueError(f"must be > 0{unit} (got {item!r})")
+        return x
+
+    def parse(value: Any) -> tuple[float, ...]:
+        if isinstance(value, dict):
+            extra = set(value) - {"start", "stop", "num"}
+            if extra or not {"start", "stop", "num"} <= set(value):
+                raise ValueError("a sweep table needs exactly the keys start, stop, num "
+                                 f"(got {', '.join(sorted(value)) or 'none'})")
+            num = value["num"]
+            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+                raise ValueError(f"sweep num must be an integer >= 1 (got {num!r})")
+            start, stop = convert(value["start"]), convert(value["stop"])
+            return tuple(float(x) for x in np.linspace(start, stop, num))
+        if isinstance(value, list):
+            if not value:
+                raise ValueError("is an empty list; give at least one value")
+            return tuple(convert(item) for item in value)
+        return (convert(value),)
+
+    return BeforeValidator(parse)
+
+
+Sweep = tuple[float, ...]
+SWEEPABLE = ("speed", "load", "slip_angle", "slip_ratio", "camber")
+
+
+def _slip_ratio(value: Any) -> Any:
+    if value == "free":
+        return "free"
+    if isinstance(value, str):
+        raise ValueError(f'must be a number, a list, a sweep table or "free" (got {value!r})')
+    parsed = _sweep(None, False).func(value)
+    if any(k < -1.0 for k in parsed):
+        raise ValueError(f"must be >= -1 (got {min(parsed)!r})")
+    return parsed
+
+
+# --------------------------------------------------------------------------- tables
+
+
+class Meta(_Model):
+    name: str = Field(min_length=1)
+    description: str = ""
+    solver: str = "closed-form"   # a name in treadsim.solvers.METHODS
+
+
+class Wheel(_Model):
+    radius: PositiveLength
+    width: PositiveLength
+
+
+class HalfLength(_Model):
+    """Contact half length a: fixed, measured against load, power law, or dynamic (Eq. 32)."""
+
+    value: PositiveLength | None = None
+    load: Annotated[Sweep, _sweep(u.FORCE, True)] | None = None
+    length: Annotated[Sweep, _sweep(u.LENGTH, True)] | None = None
+    reference_load: PositiveForce | None = None
+    reference: PositiveLength | None = None
+    exponent: Number | None = None
+    cornering_stiffness: _positive_q(u.CORNERING_STIFFNESS) | None = None
+
+    @property
+    def mode(self) -> str:
+        if self.value is not None:
+            return "fixed"
+        if self.load is not None:
+            return "table"
+        if self.reference_load is not None:
+            return "power-law"
+        return "dynamic"
+
+    @model_validator(mode="after")
+    def _one_form(self) -> HalfLength:
+        given = {k for k, v in self if v is not None}
+        forms = {"fixed": {"value"}, "table": {"load", "length"},
+                 "power-law": {"reference_load", "reference"},
+                 "dynamic": {"cornering_stiffness"}}
+        matches = [f for f, keys in forms.items() if keys <= given]
+        if len(matches) != 1:
+            raise ValueError(
+                "must be a length ('3.7 mm'), { load = [...], length = [...] }, "
+                "{ reference_load, reference, exponent } or { cornering_stiffness } "
+                f"(got keys {', '.join(sorted(given)) or 'none'})")
+        allowed = forms[matches[0]] | ({"exponent"} if matches[0] == "power-law" else set())
+        if given - allowed:
+            raise ValueError(f"form {matches[0]!r} does not take "
+                             f"{', '.join(sorted(given - allowed))}")
+        if self.load is not None:
+            if len(self.load) != len(self.length or ()):
+                raise ValueError(f"load and length must have the same number of values "
+                                 f"(got {len(self.load)} and {len(self.length or ())})")
+            if len(self.load) < 2 or np.any(np.diff(self.load) <= 0):
+                raise ValueError("load must hold at least 2 strictly increasing values")
+        return self
+
+    def at(self, load: float, kb: float) -> float:
+        """a [m] at vertical load [N] for bristle stiffness kb [N/m^2]."""
+        if self.mode == "fixed":
+            return float(self.value)  # type: ignore[arg-type]
+        if self.mode == "table":
+            return float(np.interp(load, self.load, self.length))  # type: ignore[arg-type]
+        if self.mode == "power-law":
+            exponent = 0.5 if self.exponent is None else self.exponent
+            return float(self.reference * (load / self.reference_load) ** exponent)  # type: ignore[operator]
+        return math.sqrt(self.cornering_stiffness / (2.0 * kb))  # type: ignore[operator]
+
+
+def _half_length(value: Any) -> Any:
+    return {"value": value} if not isinstance(value, dict) else value
+
+
+class Pressure(_Model):
+    kind: Literal["parabolic", "uniform", "hertz", "power", "map"]
+    power: Number | None = None
+    map: str | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> Pressure:
+        if self.kind == "power" and not (self.power is not None and self.power > 0):
+            raise ValueError(f"power must be > 0 (got {self.power!r})")
+        return self
+
+
+def _pressure(value: Any) -> Any:
+    if isinstance(value, str):
+        if value in ("power", "map"):
+            raise ValueError(f'"{value}" needs a table: {{ {value} = ... }}')
+        return {"kind": value}
+    if isinstance(value, dict):
+        if set(value) == {"power"}:
+            return {"kind": "power", **value}
+        if set(value) == {"map"}:
+            return {"kind": "map", **value}
+        raise ValueError("must be \"parabolic\", \"uniform\", \"hertz\", { power = n } or "
+                         f"{{ map = \"file.csv\" }} (got keys {', '.join(sorted(value))})")
+    raise ValueError(f"must be a string or a table (got {value!r})")
+
+
+class Contact(_Model):
+    half_length: Annotated[HalfLength, BeforeValidator(_half_length)]
+    half_width: PositiveLength
+    shape: Literal["rectangle", "ellipse"] = "rectangle"
+    pressure: Annotated[Pressure, BeforeValidator(_pressure)] = Pressure(kind="parabolic")
+
+
+class Tread(_Model):
+    kb: _positive_q(u.STIFFNESS_PER_LENGTH) | None = None
+    k_area: _positive_q(u.STIFFNESS_PER_AREA) | None = None
+    shear_modulus: _positive_q(u.MODULUS) | None = None
+    thickness: PositiveLength | None = None
+    kx_over_ky: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] = 1.0
+    loss_factor: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] | None = None
+    loss_frequency: _positive_q(u.FREQUENCY) | None = None
+
+    @model_validator(mode="after")
+    def _one_stiffness(self) -> Tread:
+        forms = [self.kb is not None, self.k_area is not None,
+                 self.shear_modulus is not None or self.thickness is not None]
+        if sum(forms) != 1:
+            raise ValueError("needs exactly one of kb, k_area, or shear_modulus with thickness")
+        if forms[2] and (self.shear_modulus is None or self.thickness is None):
+            raise ValueError("shear_modulus and thickness must be given together")
+        if (self.loss_factor is None) != (self.loss_frequency is None):
+            raise ValueError("loss_factor and loss_frequency must be given together")
+        return self
+
+    def stiffness_per_length(self, half_width: float) -> float:
+        """k_b [N/m^2] = k_area * 2b (the closed-form convention)."""
+        if self.kb is not None:
+            return self.kb
+        return self.stiffness_per_area(half_width) * 2.0 * half_width
+
+    def stiffness_per_area(self, half_width: float) -> float:
+        """k [N/m^3]: given, or G / h, or k_b / (2b)."""
+        if self.k_area is not None:
+            return self.k_area
+        if self.shear_modulus is not None:
+            return self.shear_modulus / self.thickness  # type: ignore[operator]
+        return self.kb / (2.0 * half_width)  # type: ignore[operator]
+
+
+FRICTION_PARAMETERS: dict[str, tuple[str, ...]] = {
+    "coulomb": ("mu",),
+    "static-kinetic": ("mu_static", "mu_kinetic"),
+    "exponential": ("mu_static", "mu_kinetic", "v_c", "exponent"),
+    "treadsim": ("mu0", "a_mu"),
+    "table": ("speed", "mu"),
+}
+_REQUIRED = {"exponential": ("mu_static", "mu_kinetic", "v_c")}
+
+
+class Friction(_Model):
+    """Friction law mu(v) of the sliding speed v [m/s]; parameters per law."""
+
+    law: Literal["coulomb", "static-kinetic", "exponential", "treadsim", "table"] = "coulomb"
+    mu: Mu | Annotated[Sweep, _sweep(None, True)] | None = None
+    mu_static: Mu | None = None
+    mu_kinetic: Mu | None = None
+    v_c: _positive_q(u.SPEED) | None = None
+    exponent: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] | None = None
+    mu0: Mu | None = None
+    a_mu: Annotated[float, BeforeValidator(lambda v: u.to_si(v, u.SLOWNESS))] | None = None
+    speed: Annotated[Sweep, _sweep(u.SPEED, False)] | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _law_parameters(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        law = data.get("law", "coulomb")
+        if law not in FRICTION_PARAMETERS:
+            return data  # the Literal check reports it
+        allowed = FRICTION_PARAMETERS[law]
+        for key in data:
+            if key != "law" and key in cls.model_fields and key not in allowed:
+                raise ValueError(f"{key} is not a parameter of law {law!r} "
+                                 f"(it takes: {', '.join(allowed)})")
+        for key in _REQUIRED.get(law, allowed):
+            if key not in data:
+                raise ValueError(f"law {law!r} needs {key}")
+        if law == "table":
+            if not isinstance(data["mu"], list):
+                raise ValueError("law 'table' needs mu as a list, one value per speed")
+        elif "mu" in data and isinstance(data["mu"], list | dict):
+            raise ValueError(f"mu must be a single number for law {law!r}")
+        return data
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Friction:
+        if self.law == "table":
+            speeds, mus = self.speed or (), self.mu
+            if not isinstance(mus, tuple) or len(mus) != len(speeds) or len(speeds) < 2:
+                raise ValueError("law 'table' needs speed and mu lists of equal length >= 2")
+            if np.any(np.diff(speeds) <= 0) or speeds[0] < 0:
+                raise ValueError("table speed must be >= 0 and strictly increasing")
+            if any(not 0 < m <= 5 for m in mus):
+                raise ValueError("table mu values must be in (0, 5]")
+        if self.law == "treadsim" and self.a_mu is not None and self.a_mu < 0:
+            raise ValueError(f"a_mu must be >= 0 s/m (got {self.a_mu!r} s/m)")
+        return self
+
+    @property
+    def static_value(self) -> float:
+        """mu(0), the coefficient that bounds a stuck bristle."""
+        if self.law == "coulomb":
+            return float(self.mu)  # type: ignore[arg-type]
+        if self.law in ("static-kinetic", "exponential"):
+            return float(self.mu_static)  # type: ignore[arg-type]
+        if self.law == "treadsim":
+            return float(self.mu0)  # type: ignore[arg-type]
+        return float(np.asarray(self.mu)[0])
+
+
+class Carcass(_Model):
+    model: Literal["rigid", "elastic"] = "rigid"
+
+
+class Machine(_Model):
+    kind: Literal["flat", "lat100"] = "flat"
+    track_radius: PositiveLength | None = None
+    disk_radius: PositiveLength | None = None
+
+    @model_validator(mode="after")
+    def _lat100(self) -> Machine:
+        if self.kind == "lat100" and self.track_radius is None:
+            raise ValueError('kind "lat100" needs track_radius (disk centre to contact centre),'
+                             ' e.g. track_radius = "100 mm"')
+        if self.kind == "flat" and (self.track_radius or self.disk_radius):
+            raise ValueError('track_radius and disk_radius apply only to kind "lat100"')
+        return self
+
+    @property
+    def disk_radius_or_default(self) -> float:
+        return 0.175 if self.disk_radius is None else self.disk_radius
+
+
+def _grid_int(v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+        raise ValueError(f"must be an integer >= 1 (got {v!r})")
+    return v
+
+
+class Grid(_Model):
+    nx: Annotated[int, BeforeValidator(_grid_int)] = 200
+    ny: Annotated[int, BeforeValidator(_grid_int)] = 1
+
+
+SpeedSweep = Annotated[Sweep, _sweep(u.SPEED, True)]
+LoadSweep = Annotated[Sweep, _sweep(u.FORCE, True)]
+AngleSweep = Annotated[Sweep, _sweep(u.ANGLE, False)]
+SlipRatio = Annotated[Any, BeforeValidator(_slip_ratio)]
+
+
+class SteadyTest(_Model):
+    name: str = Field(min_length=1, pattern=r"^[^/.\s][^/]*$")
+    kind: Literal["steady"] = "steady"
+    speed: SpeedSweep
+    load: LoadSweep
+    slip_angle: AngleSweep = (0.0,)
+    slip_ratio: SlipRatio = None
+    camber: AngleSweep = (0.0,)
+    fields: bool = False
+
+    def swept(self) -> tuple[str, ...]:
+        """Inputs given with more than one value, in the order of SWEEPABLE."""
+        return tuple(k for k in SWEEPABLE
+                     if isinstance(getattr(self, k), tuple) and len(getattr(self, k)) > 1)
+
+
+class Program(_Model):
+    """Piecewise-linear inputs over the rolled distance [m] of a transient test."""
+
+    distance: Annotated[Sweep, _sweep(u.LENGTH, False)]
+    slip_angle: AngleSweep | None = None
+    slip_ratio: Annotated[Sweep, _sweep(None, False)] | None = None
+    camber: AngleSweep | None = None
+    speed: SpeedSweep | None = None
+    load: LoadSweep | None = None
+
+    @model_validator(mode="after")
+    def _lengths(self) -> Program:
+        if self.distance[0] != 0.0 or np.any(np.diff(self.distance) < 0):
+            raise ValueError("distance must start at 0 and never decrease")
+        for key in SWEEPABLE:
+            values = getattr(self, key)
+            if values is not None and len(values) != len(self.distance):
+                raise ValueError(f"{key} must have one value per distance "
+                                 f"(got {len(values)} for {len(self.distance)})")
+        return self
+
+
+Scalar = Annotated[tuple[float, ...], BeforeValidator(lambda v: v)]
+
+
+class TransientTest(_Model):
+    name: str = Field(min_length=1, pattern=r"^[^/.\s][^/]*$")
+    kind: Literal["transient"]
+    speed: SpeedSweep
+    load: LoadSweep
+    distance: PositiveLength
+    slip_angle: AngleSweep = (0.0,)
+    slip_ratio: SlipRatio = None
+    camber: AngleSweep = (0.0,)
+    program: Program | None = None
+    fields: bool = False
+
+    @model_validator(mode="after")
+    def _scalars(self) -> TransientTest:
+        for key in SWEEPABLE:
+            value = getattr(self, key)
+            if isinstance(value, tuple) and len(value) > 1:
+                raise ValueError(f"{key} of a transient test must be a single value; "
+                                 "vary inputs over distance with [test.program]")
+        return self
+
+
+def _test_kind(value: Any) -> Any:
+    return value
+
+
+class Scenario(_Model):
+    """A validated scenario: every value SI. Build with :func:`treadsim.load_scenario`."""
+
+    scenario: Meta
+    wheel: Wheel
+    contact: Contact
+    tread: Tread
+    friction: Friction
+    carcass: Carcass = Carcass()
+    machine: Machine = Machine()
+    grid: Grid = Grid()
+    test: list[Annotated[SteadyTest | TransientTest, Field(discriminator="kind")]] = Field(
+        min_length=1)
+
+    # filled by load_scenario: the text as read and where it came from
+    source_text: str = ""
+    source_path: str = ""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_kind(cls, data: Any) -> Any:
+        if isinstance(data, dict) and isinstance(data.get("test"), list):
+            data = dict(data)
+            data["test"] = [dict(t, kind=t.get("kind", "steady")) if isinstance(t, dict) else t
+                            for t in data["test"]]
+        return data
+
+    @model_validator(mode="after")
+    def _names_unique(self) -> Scenario:
+        names = [t.name for t in self.test]
+        dupes = sorted({n for n in names if names.count(n) > 1})
+        if dupes:
+            raise ValueError(f"test names must be unique (repeated: {', '.join(dupes)})")
+        return self
+
+    @property
+    def name(self) -> str:
+        return self.scenario.name

@@ -1,0 +1,70 @@
+"""Solution methods, by name: the registry behind ``[scenario] solver = "..."``.
+
+A method is a class with a ``name``, a ``check(scenario)`` that rejects options it
+cannot honour (raising :class:`~treadsim.errors.ScenarioError` naming the option) and a
+``solve_test(scenario, test, progress)`` that returns a
+:class:`~treadsim.result.TestResult`. Register one with :func:`register`; the test
+suite runs every registered method against the closed form.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from typing import ClassVar
+
+from ..errors import ScenarioError
+from ..result import TestResult
+from ..scenario_schema import Scenario, SteadyTest, TransientTest
+
+__all__ = ["Method", "register", "get_method", "METHODS", "Progress"]
+
+Progress = Callable[[int], None]
+"""Called with the number of points completed since the last call."""
+
+METHODS: dict[str, type[Method]] = {}
+
+
+class Method(ABC):
+    """Contract of a solution method.
+
+    1. ``check`` is called when a scenario is loaded; it must raise ScenarioError for
+       any option the method cannot honour, so solving never starts on such a file.
+    2. ``solve_test`` solves one test and returns its TestResult; a point that fails
+       numerically is reported in the result (``converged`` False, status FAILED and a
+       message), never as an exception and never as a silent wrong number.
+    3. ``solve_test`` calls ``progress(n)`` as points complete; KeyboardInterrupt may
+       propagate, carrying no partial result (the front door keeps completed tests).
+    """
+
+    name: ClassVar[str]
+
+    def __init__(self, threads: int | None = None) -> None:
+        self.threads = threads
+        self.compile_time = 0.0
+
+    @abstractmethod
+    def check(self, scenario: Scenario) -> None: ...
+
+    @abstractmethod
+    def solve_test(self, scenario: Scenario, test: SteadyTest | TransientTest,
+                   progress: Progress | None = None) -> TestResult: ...
+
+
+def register(cls: type[Method]) -> type[Method]:
+    """Class decorator: make ``cls`` available under ``cls.name``."""
+    METHODS[cls.name] = cls
+    return cls
+
+
+def get_method(name: str, threads: int | None = None) -> Method:
+    """An instance of the method registered as ``name``."""
+    _load_builtin()
+    if name not in METHODS:
+        raise ScenarioError(f"must be one of {', '.join(map(repr, sorted(METHODS)))} "
+                            f"(got {name!r})", key="scenario.solver")
+    return METHODS[name](threads=threads)
+
+
+def _load_builtin() -> None:
+    from . import closed_form  # noqa: F401

@@ -1,0 +1,141 @@
+"""The closed-form brush model as a solution method (``solver = "closed-form"``).
+
+One row, rigid carcass, constant mu, parabolic or uniform pressure, steady state only.
+Per point (SI): ``V_x = V cos(alpha)`` for the travel speed V of the surface at the
+contact centre; slip ``V_sx = -kappa V_x``, ``V_sy = -V_x tan(alpha)``; theoretical slip
+``sigma = |(sigma_x, sigma_y)|`` with the force along ``(sigma_x, sigma_y)/sigma``
+(isotropic brush, :mod:`treadsim.closed_form`).
+
+On the LAT100 the closed form uses the slip at the contact centre only (the seed's
+approach): the disk curvature is ignored and a warning says so. A freely rolling wheel
+has kappa = 0 here, since the isotropic brush gives F_x = 0 exactly there.
+
+Frictional power [W] is the power fed in at the slipping bases minus the elastic energy
+carried out at the trailing edge: ``P = -(F_x V_sx + F_y V_sy) - V_r k_b e(-a)^2 / 2``
+with ``V_r = V_x (1 + kappa)``; ``e(-a) = 0`` under parabolic pressure.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from .. import closed_form as cf
+from ..errors import ScenarioError
+from ..points import steady_points
+from ..result import ContactFields, Status, TestKind, TestResult
+from ..scenario_schema import Scenario, SteadyTest, TransientTest
+from . import Method, Progress, register
+
+logger = logging.getLogger(__name__)
+
+
+@register
+class ClosedForm(Method):
+    """Exact brush-model formulas; every output path serves it like a numerical solver."""
+
+    name = "closed-form"
+
+    def check(self, scenario: Scenario) -> None:
+        def refuse(key: str, found: object, need: str) -> None:
+            raise ScenarioError(f"= {found!r} cannot be honoured by solver 'closed-form' "
+                                f"({need}); use solver = \"bristle\"", key=key)
+
+        c = scenario.contact
+        if c.pressure.kind not in ("parabolic", "uniform"):
+            refuse("contact.pressure", c.pressure.kind, "it needs 'parabolic' or 'uniform'")
+        if c.shape != "rectangle":
+            refuse("contact.shape", c.shape, "it models one row of a rectangle")
+        if scenario.friction.law != "coulomb":
+            refuse("friction.law", scenario.friction.law, "it needs a constant mu, 'coulomb'")
+        if scenario.carcass.model != "rigid":
+            refuse("carcass.model", scenario.carcass.model, "it has a rigid carcass")
+        if scenario.tread.kx_over_ky != 1.0:
+            refuse("tread.kx_over_ky", scenario.tread.kx_over_ky, "it is isotropic")
+        for i, test in enumerate(scenario.test):
+            if isinstance(test, TransientTest):
+                refuse(f"test[{i}].kind", "transient", "it solves steady state only")
+            if any(g != 0.0 for g in test.camber):
+                refuse(f"test[{i}].camber", "non-zero", "it has no camber model")
+        if scenario.machine.kind == "lat100":
+            logger.warning("%s: solver 'closed-form' uses the slip at the contact centre on "
+                           "the LAT100 and ignores the disk curvature",
+                           scenario.source_path or scenario.name)
+
+    def solve_test(self, scenario: Scenario, test: SteadyTest | TransientTest,
+                   progress: Progress | None = None) -> TestResult:
+        pts = steady_points(test, scenario)
+        b = scenario.contact.half_width
+        kb = scenario.tread.stiffness_per_length(b)
+        mu = float(scenario.friction.mu)  # type: ignore[arg-type]
+        fz = pts.load
+        a = np.array([scenario.contact.half_length.at(f, kb) for f in fz])
+        uniform = scenario.contact.pressure.kind == "uniform"
+
+        alpha, kappa = pts.slip_angle, pts.slip_ratio
+        sx, sy = cf.theoretical_slip(alpha, kappa)
+        sigma = np.hypot(sx, sy)
+        safe = np.where(sigma > 0, sigma, 1.0)
+        cx, cy = sx / safe, sy / safe
+        if uniform:
+            f = cf.uniform_pressure_force(sigma, kb, a, mu, fz)
+            m = cf.uniform_pressure_aligning_moment(sigma, kb, a, mu, fz)
+            lam = cf.uniform_pressure_stationary_fraction(sigma, kb, a, mu, fz)
+        else:
+            f = cf.force(sigma, kb, a, mu, fz)
+            m = cf.aligning_moment(sigma, kb, a, mu, fz)
+            lam = cf.stationary_fraction(sigma, kb, a, mu, fz)
+        fx, fy, mz = f * cx, f * cy, m * cy
+
+        vx = pts.speed * np.cos(alpha)
+        vsx, vsy = -kappa * vx, -vx * np.tan(alpha)
+        vr = vx * (1.0 + kappa)
+        e_rear = self._rear_deflection(sigma, kb, a, mu, fz, uniform)
+        power = -(fx * vsx + fy * vsy) - 0.5 * vr * kb * e_rear**2
+        with np.errstate(invalid="ignore", divide="ignore"):
+            trail = np.where(fy != 0.0, -mz / np.where(fy != 0, fy, 1.0), np.nan)
+
+        fields = None
+        if test.fields:
+            fields = self._fields(scenario, a, sigma, cx, cy, kb, mu, fz, vsx, vsy, uniform)
+        if progress:
+            progress(pts.n_points)
+        n = pts.n_points
+        return TestResult(
+            name=test.name, kind=TestKind.STEADY, method=self.name, swept=pts.swept,
+            slip_angle=alpha, slip_ratio=kappa, camber=pts.camber, speed=pts.speed, load=fz,
+            fx=fx, fy=fy, fz=fz.copy(), mz=mz, pneumatic_trail=trail,
+            stationary_fraction=lam, frictional_power=power,
+            passes=np.zeros(n, dtype=np.int64), converged=np.ones(n, dtype=bool),
+            fields=fields, status=Status.SUCCESS, message="")
+
+    @staticmethod
+    def _rear_deflection(sigma, kb, a, mu, fz, uniform):
+        """Deflection magnitude with which bristles leave the trailing edge x = -a [m]."""
+        if not uniform:
+            return np.zeros_like(sigma)
+        return np.minimum(2.0 * a * sigma, mu * fz / (2.0 * a) / kb)
+
+    def _fields(self, scenario, a, sigma, cx, cy, kb, mu, fz, vsx, vsy, uniform):
+        """Deflection along the row: ``min((a - x) sigma, mu q_z(x) / k_b)`` along sigma."""
+        nx = scenario.grid.nx
+        b = scenario.contact.half_width
+        s = (np.arange(nx) + 0.5) / nx              # cell centres, 0 (rear) .. 1 (front)
+        xi = 2.0 * s - 1.0                          # x / a
+        x = xi[None, :] * a[:, None]                # (n_points, n_x)
+        if uniform:
+            qz = np.broadcast_to((fz / (2.0 * a))[:, None], x.shape)
+        else:
+            qz = 3.0 * fz[:, None] / (4.0 * a[:, None]) * (1.0 - xi[None, :] ** 2)
+        trial = (a[:, None] - x) * sigma[:, None]
+        limit = mu * qz / kb
+        stick = trial <= limit
+        e = np.minimum(trial, limit)
+        shape = (len(a), 1, nx)
+        return ContactFields(
+            x=x, y=np.zeros((len(a), 1)),
+            ex=(e * cx[:, None]).reshape(shape), ey=(e * cy[:, None]).reshape(shape),
+            stick=stick.reshape(shape), qz=(qz / (2.0 * b)).reshape(shape),
+            vsx=np.broadcast_to(vsx[:, None], (len(a), nx)).reshape(shape).copy(),
+            vsy=np.broadcast_to(vsy[:, None], (len(a), nx)).reshape(shape).copy())
