@@ -64,7 +64,8 @@ class ContactFields:
     Shapes: ``x`` (n_points, n_x), ``y`` (n_points, n_y) cell centres [m] (the patch
     changes size with load); the others ``(n_points, n_y, n_x)``: deflections ``ex``, ``ey`` [m], ``stick`` (bool),
     vertical pressure ``qz`` [Pa, force per unit area], slip velocities of the bristle
-    bases ``vsx``, ``vsy`` [m/s].
+    bases ``vsx``, ``vsy`` [m/s], and ``limit`` [m], the friction bound of the deflection
+    magnitude ``mu(0) q_z / k`` (the parabola of seed Fig. 8 under parabolic pressure).
     """
 
     x: FloatArray
@@ -75,10 +76,10 @@ class ContactFields:
     qz: FloatArray
     vsx: FloatArray
     vsy: FloatArray
+    limit: FloatArray
 
-    NAMES = ("ex", "ey", "stick", "qz", "vsx", "vsy")
     UNITS = {"x": "m", "y": "m", "ex": "m", "ey": "m", "stick": "1", "qz": "Pa",
-             "vsx": "m/s", "vsy": "m/s"}
+             "vsx": "m/s", "vsy": "m/s", "limit": "m"}
 
 
 @dataclass(frozen=True)

@@ -157,7 +157,9 @@ _HIDDEN_KEYS = {"source_text", "source_path", "kind"}
 
 
 def _first_error(exc: ValidationError, text: str, source: str) -> ScenarioError:
-    err = exc.errors(include_url=False)[0]
+    errors = exc.errors(include_url=False)
+    # a misspelt key also makes the right one "missing": report the misspelling first
+    err = min(errors, key=lambda e: e["type"] != "extra_forbidden")
     loc = _clean_loc(err["loc"])
     kind = err["type"]
     line = _find_line(text, loc)

@@ -60,6 +60,10 @@ def _mu(v: Any) -> float:
 
 
 Mu = Annotated[float, BeforeValidator(_mu)]
+
+
+def _mu_or_list(v: Any) -> float | tuple[float, ...]:
+    return tuple(_mu(x) for x in v) if isinstance(v, list) else _mu(v)
 Number = Annotated[float, BeforeValidator(_number)]
 
 
@@ -270,7 +274,7 @@ class Friction(_Model):
     """Friction law mu(v) of the sliding speed v [m/s]; parameters per law."""
 
     law: Literal["coulomb", "static-kinetic", "exponential", "treadsim", "table"] = "coulomb"
-    mu: Mu | Annotated[Sweep, _sweep(None, True)] | None = None
+    mu: Annotated[Any, BeforeValidator(_mu_or_list)] = None   # a list only for law "table"
     mu_static: Mu | None = None
     mu_kinetic: Mu | None = None
     v_c: _positive_q(u.SPEED) | None = None

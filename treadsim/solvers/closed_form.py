@@ -138,4 +138,5 @@ class ClosedForm(Method):
             ex=(e * cx[:, None]).reshape(shape), ey=(e * cy[:, None]).reshape(shape),
             stick=stick.reshape(shape), qz=(qz / (2.0 * b)).reshape(shape),
             vsx=np.broadcast_to(vsx[:, None], (len(a), nx)).reshape(shape).copy(),
-            vsy=np.broadcast_to(vsy[:, None], (len(a), nx)).reshape(shape).copy())
+            vsy=np.broadcast_to(vsy[:, None], (len(a), nx)).reshape(shape).copy(),
+            limit=limit.reshape(shape))

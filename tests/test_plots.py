@@ -1,0 +1,208 @@
+"""Figures of treadsim.plots: files written, and the plotted data is the data given.
+
+Results are built by hand from the closed-form brush model, compound A of the seed
+(Table 2): k_b = 7.6 N/mm^2, a = 3.7 mm, mu = 1.2, F_z = 65 N, alpha 0..45 deg.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from treadsim import closed_form as cf
+from treadsim import plots
+from treadsim.result import ContactFields, Result, RunStats, Status
+from treadsim.result import TestKind as Kind  # aliased: pytest would try to collect "Test*"
+from treadsim.result import TestResult as TResult
+
+KB, A, MU, FZ = 7.6e6, 3.7e-3, 1.2, 65.0
+ALPHA = np.radians(np.linspace(0.0, 45.0, 16))
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def make_test(name: str, alpha, kappa=0.0, load=FZ, swept=("slip_angle",),
+              method: str = "closed-form", kind: Kind = Kind.STEADY,
+              **extra) -> TResult:
+    """A test of closed-form values at the points (alpha, kappa, load), broadcast flat."""
+    alpha, kappa, load = (np.asarray(v, dtype=np.float64)
+                          for v in np.broadcast_arrays(alpha, kappa, load))
+    fx, fy = cf.combined_forces(alpha, kappa, KB, A, MU, load)
+    mz = cf.combined_aligning_moment(alpha, kappa, KB, A, MU, load)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        trail = np.where(fy != 0, -mz / fy, np.nan)  # NaN where Fy = 0, as in Result
+    sx, sy = cf.theoretical_slip(alpha, kappa)
+    n = alpha.size
+    return TResult(
+        name=name, kind=kind, method=method, swept=tuple(swept), slip_angle=alpha,
+        slip_ratio=kappa, camber=np.zeros(n), speed=np.full(n, 3.7 / 3.6), load=load,
+        fx=fx, fy=fy, fz=load.copy(), mz=mz, pneumatic_trail=trail,
+        stationary_fraction=cf.stationary_fraction(np.hypot(sx, sy), KB, A, MU, load),
+        frictional_power=np.zeros(n), passes=np.zeros(n, dtype=np.int64),
+        converged=np.ones(n, dtype=bool), **extra)
+
+
+def make_fields(alpha, n_x: int = 30, n_y: int = 5):
+    """Brush-grid fields of pure side slip and the friction bound mu q_z / k [m]."""
+    x = np.linspace(-A, A, n_x + 1)[:-1] + A / n_x     # cell centres
+    y = np.linspace(-4e-3, 4e-3, n_y)
+    qz = np.broadcast_to(3 * FZ / (4 * A) * (1 - (x / A) ** 2) / 8e-3, (n_y, n_x))  # [Pa]
+    k = KB / 8e-3                                                                  # [N/m^3]
+    limit = MU * qz / k
+    ey = np.stack([np.minimum((A - x) * np.tan(al), limit) for al in alpha])
+    stick = ey < limit
+    zeros = np.zeros_like(ey)
+    n = len(alpha)
+    fields = ContactFields(x=np.tile(x, (n, 1)), y=np.tile(y, (n, 1)), ex=zeros, ey=ey,
+                           stick=stick, qz=np.broadcast_to(qz, ey.shape).copy(), vsx=zeros,
+                           vsy=zeros, limit=np.broadcast_to(limit, ey.shape).copy())
+    return fields, limit[0]
+
+
+def make_result(*tests: TResult) -> Result:
+    return Result(success=True, status=Status.SUCCESS, message="", tests=tests,
+                  stats=RunStats(), scenario_name="compound A", scenario_text="",
+                  scenario_sha256="", treadsim_version="0", created="")
+
+
+# --------------------------------------------------------------------------- steady
+
+
+def test_steady_figure_plots_the_given_arrays():
+    test = make_test("sweep", ALPHA)
+    assert np.isnan(test.pneumatic_trail[0])                 # Fy = 0 at alpha = 0
+    fig = plots.steady_figure(test, "compound A")
+    ax_f, ax_m, ax_t = fig.axes[:3]
+    assert len(fig.axes) == 3
+    (line,) = ax_f.get_lines()
+    np.testing.assert_allclose(line.get_xdata(), np.degrees(ALPHA))
+    np.testing.assert_array_equal(line.get_ydata(), test.fy)
+    np.testing.assert_array_equal(ax_m.get_lines()[0].get_ydata(), test.mz)
+    np.testing.assert_array_equal(ax_t.get_lines()[0].get_ydata(), test.pneumatic_trail * 1e3)
+    assert "F_y" in ax_f.get_ylabel() and "[N]" in ax_f.get_ylabel()
+    assert "[N m]" in ax_m.get_ylabel() and "[mm]" in ax_t.get_ylabel()
+    assert "[deg]" in ax_t.get_xlabel()
+    assert "compound A" in fig.texts[0].get_text() and "sweep" in fig.texts[0].get_text()
+    # signs of the convention: alpha > 0 gives Fy > 0, Mz < 0, t_p > 0
+    assert test.fy[1] > 0 > test.mz[1] and test.pneumatic_trail[1] > 0
+
+
+def test_slip_ratio_sweep_plots_fx():
+    kappa = np.linspace(0.0, 0.5, 11)
+    fig = plots.steady_figure(make_test("drive", 0.0, kappa, swept=("slip_ratio",)))
+    assert len(fig.axes) == 3 and "F_x" in fig.axes[0].get_ylabel()
+    np.testing.assert_array_equal(fig.axes[0].get_lines()[0].get_xdata(), kappa)
+
+
+def test_combined_slip_plots_both_forces():
+    grid_k, grid_a = np.meshgrid([0.0, 0.1], ALPHA, indexing="ij")
+    test = make_test("combined", grid_a.ravel(), grid_k.ravel(),
+                     swept=("slip_ratio", "slip_angle"))
+    fig = plots.steady_figure(test)
+    assert len(fig.axes) == 4
+    assert ["F_x" in fig.axes[0].get_ylabel(), "F_y" in fig.axes[1].get_ylabel()] == [True, True]
+
+
+def test_grid_gives_one_curve_per_first_input():
+    loads = np.array([35.0, 65.0, 115.0])
+    # stored alpha-major although swept = (load, slip_angle): grouping must not rely on order
+    grid_a, grid_l = np.meshgrid(ALPHA, loads, indexing="ij")
+    test = make_test("grid", grid_a.ravel(), 0.0, grid_l.ravel(), swept=("load", "slip_angle"))
+    fig = plots.steady_figure(test)
+    lines = fig.axes[0].get_lines()
+    assert len(lines) == len(loads)
+    labels = [ln.get_label() for ln in lines]
+    assert all(f"{fz:g} N" in lab for fz, lab in zip(loads, labels, strict=True))
+    for fz, ln in zip(loads, lines, strict=True):
+        np.testing.assert_allclose(ln.get_xdata(), np.degrees(ALPHA))
+        np.testing.assert_allclose(ln.get_ydata(), cf.lateral_force(ALPHA, KB, A, MU, fz))
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert legend == labels
+
+
+def test_reference_overlay_is_dashed_black():
+    ref = make_test("sweep", ALPHA)
+    num = make_test("sweep", ALPHA, method="grid")
+    fig = plots.steady_figure(num, reference=ref)
+    overlay = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "closed form"]
+    assert len(overlay) == 1 and overlay[0].get_linestyle() == "--"
+    assert overlay[0].get_color() == "k"
+    np.testing.assert_array_equal(overlay[0].get_ydata(), ref.fy)
+
+
+def test_stationary_figure_against_theoretical_slip():
+    test = make_test("sweep", ALPHA)
+    fig = plots.stationary_figure(test)
+    stick, slide = fig.axes[0].get_lines()
+    np.testing.assert_allclose(stick.get_xdata(), np.tan(ALPHA))
+    np.testing.assert_array_equal(stick.get_ydata(), test.stationary_fraction)
+    np.testing.assert_allclose(slide.get_ydata(), 1 - test.stationary_fraction)
+    assert stick.get_label() == "stationary (adhesion)"
+    assert slide.get_label() == "non-stationary (sliding)"
+    # slip ratio: sigma = kappa / (1 + kappa)
+    kappa = np.linspace(0.0, 1.0, 6)
+    fig = plots.stationary_figure(make_test("drive", 0.0, kappa, swept=("slip_ratio",)))
+    np.testing.assert_allclose(fig.axes[0].get_lines()[0].get_xdata(), kappa / (1 + kappa))
+
+
+# --------------------------------------------------------------------------- fields
+
+
+def test_patch_and_profile_figures():
+    fields, limit = make_fields(ALPHA[[3, 8]])
+    fig = plots.profile_figure(fields, limit=limit)
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
+    np.testing.assert_allclose(lines["$e_y$"].get_xdata(), fields.x[-1] * 1e3)
+    np.testing.assert_array_equal(lines["$e_y$"].get_ydata(), fields.ey[-1, 2] * 1e3)
+    np.testing.assert_allclose(lines[r"friction limit $\pm\mu q_z/k$"].get_ydata(), limit * 1e3)
+    spans = [p for p in fig.axes[0].patches if p.get_label() == "stick (adhesion)"]
+    assert len(spans) == 1                                 # stick from the leading edge
+    assert spans[0].get_x() + spans[0].get_width() == pytest.approx(A * 1e3)
+    with pytest.raises(ValueError):
+        plots.profile_figure(fields, limit=limit[:-1])
+
+    fig = plots.patch_figure(fields, index=0)
+    mesh = fig.axes[0].collections[0]
+    np.testing.assert_allclose(np.asarray(mesh.get_array()).reshape(5, 30),
+                               np.hypot(fields.ex[0], fields.ey[0]) * 1e3)
+
+
+def test_slip_speed_map(tmp_path):
+    x, y = np.linspace(-3e-3, 3e-3, 13), np.linspace(-9e-3, 9e-3, 19)
+    vs = np.zeros((y.size, x.size, 2))
+    vs[..., 1] = -1.0 - 10.0 * y[:, None]                 # LAT100-like: speed varies with y
+    fig = plots.slip_speed_figure(x, y, vs, "disk")
+    mesh = fig.axes[0].collections[0]
+    assert np.max(mesh.get_array()) == pytest.approx(3.6 * 1.09)
+    path = plots.plot_slip_speed_map(x, y, vs, tmp_path / "sub" / "vs.png", "disk")
+    assert path.read_bytes().startswith(PNG)
+    with pytest.raises(ValueError):
+        plots.slip_speed_figure(x, y, vs[:, :-1])
+
+
+# --------------------------------------------------------------------------- files
+
+
+def test_plot_result_writes_every_file(tmp_path, caplog):
+    fields, _ = make_fields(ALPHA)
+    steady = make_test("cornering A", ALPHA, method="grid", fields=fields)
+    dist = np.linspace(0.0, 0.02, 41)
+    alpha_t = np.radians(5.0) * (dist > 0.002)
+    transient = make_test("step", alpha_t, kind=Kind.TRANSIENT, swept=(), distance=dist)
+    nothing = make_test("flat", np.zeros(5))                # Fy = 0, t_p all NaN
+    reference = {"cornering A": make_test("cornering A", ALPHA)}
+    out = tmp_path / "a" / "b"
+    with caplog.at_level("INFO", logger="treadsim.plots"):
+        paths = plots.plot_result(make_result(steady, transient, nothing), out, reference)
+    names = [p.name for p in paths]
+    assert names == ["cornering_A_forces.png", "cornering_A_stationary.png",
+                     "cornering_A_patch.png", "cornering_A_profile.png", "step_transient.png",
+                     "flat_forces.png", "flat_stationary.png"]
+    for p in paths:
+        assert isinstance(p, Path) and p.parent == out
+        assert p.stat().st_size > 1000 and p.read_bytes().startswith(PNG)
+    assert sum("wrote" in r.getMessage() for r in caplog.records) == len(paths)
+
+    fig = plots.transient_figure(transient)
+    assert len(fig.axes) == 3 and "distance [mm]" in fig.axes[-1].get_xlabel()
+    np.testing.assert_allclose(fig.axes[1].get_lines()[0].get_xdata(), dist * 1e3)
+    np.testing.assert_array_equal(fig.axes[1].get_lines()[0].get_ydata(), transient.fy)

@@ -1,0 +1,193 @@
+"""Every kind of bad input gets one pinned line: file, line, dotted key, expected, found."""
+
+import re
+
+import pytest
+
+from treadsim import ScenarioError, loads_scenario
+from treadsim.cli import main
+
+BASE = """\
+[scenario]
+name = "base"
+solver = "closed-form"
+
+[wheel]
+radius = "41 mm"
+width = "19 mm"
+
+[contact]
+half_length = "3.7 mm"
+half_width = "9 mm"
+pressure = "parabolic"
+
+[tread]
+kb = "7.6 N/mm^2"
+
+[friction]
+law = "coulomb"
+mu = 1.2
+
+[machine]
+kind = "flat"
+
+[[test]]
+name = "alpha-sweep"
+speed = "3.7 km/h"
+load = "65 N"
+slip_angle = { start = "0 deg", stop = "45 deg", num = 10 }
+"""
+
+
+def error(text: str) -> str:
+    with pytest.raises(ScenarioError) as info:
+        loads_scenario(text, source="s.toml")
+    message = str(info.value)
+    assert "\n" not in message
+    return message
+
+
+def sub(old: str, new: str, text: str = BASE) -> str:
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+def test_base_is_valid():
+    s = loads_scenario(BASE)
+    assert s.contact.half_length.value == pytest.approx(3.7e-3)
+    assert s.tread.kb == pytest.approx(7.6e6)
+    assert s.test[0].speed == pytest.approx((3.7 / 3.6,))
+
+
+CASES = [
+    # unknown keys, with did-you-mean
+    (sub("mu = 1.2", "mu = 1.2\nmu_statc = 1.0"),
+     "s.toml:20: unknown key friction.mu_statc; did you mean 'mu_static'?"),
+    (sub("[machine]", "[machin]"), "s.toml:21: unknown key machin; did you mean 'machine'?"),
+    (sub('speed = "3.7 km/h"', 'sped = "3.7 km/h"'),
+     "s.toml:26: unknown key test[0].sped; did you mean 'speed'?"),
+    # missing required keys
+    (sub('radius = "41 mm"\n', ""), "s.toml:5: wheel.radius is required but missing"),
+    (sub('load = "65 N"\n', ""), "s.toml:24: test[0].load is required but missing"),
+    # units and dimensions
+    (sub('radius = "41 mm"', "radius = 41"),
+     "s.toml:6: wheel.radius must be a length with a unit, e.g. '41 mm' "
+     "(got the bare number 41)"),
+    (sub('speed = "3.7 km/h"', 'speed = "3.7 N"'),
+     "s.toml:26: test[0].speed must be a speed with a unit, e.g. '3.7 km/h' "
+     "(got '3.7 N', which is in N [[mass] * [length] / [time] ** 2])"),
+    (sub('kb = "7.6 N/mm^2"', 'kb = "7.6 furlong"'),
+     "s.toml:15: tread.kb must be a stiffness per unit length with a unit, e.g. '7.6 N/mm^2' "
+     "(got '7.6 furlong', which is in fur [[length]])"),
+    (sub('kb = "7.6 N/mm^2"', 'kb = "7.6 N/mmm^2"'),
+     "s.toml:15: tread.kb must be a stiffness per unit length with a unit, e.g. '7.6 N/mm^2' "
+     "(got '7.6 N/mmm^2': 'mmm' is not defined in the unit registry)"),
+    (sub('stop = "45 deg"', "stop = 45"),
+     "s.toml:28: test[0].slip_angle must be an angle with a unit, e.g. '2 deg' "
+     "(got the bare number 45)"),
+    # signs and ranges
+    (sub('kb = "7.6 N/mm^2"', 'kb = "-1.2e5 N/m^2"'),
+     "s.toml:15: tread.kb must be > 0 (got -120000 in SI units)"),
+    (sub('load = "65 N"', 'load = "0 N"'), "s.toml:27: test[0].load must be > 0 N (got '0 N')"),
+    (sub('half_width = "9 mm"', 'half_width = "-9 mm"'),
+     "s.toml:11: contact.half_width must be > 0 (got -0.009 in SI units)"),
+    (sub("mu = 1.2", "mu = 7"), "s.toml:19: friction.mu must be in (0, 5] (got 7.0)"),
+    (sub("mu = 1.2", "mu = 0"), "s.toml:19: friction.mu must be in (0, 5] (got 0.0)"),
+    (sub("mu = 1.2", "mu = nan"), "s.toml:19: friction.mu must be finite (got nan)"),
+    (sub('load = "65 N"', 'load = "inf N"'), "s.toml:27: test[0].load must be finite (got 'inf N')"),
+    # sweeps
+    (sub('load = "65 N"', "load = []"),
+     "s.toml:27: test[0].load is an empty list; give at least one value"),
+    (sub("num = 10", "num = 0"), "s.toml:28: test[0].slip_angle sweep num must be an integer >= 1 "
+     "(got 0)"),
+    # options
+    (sub('pressure = "parabolic"', 'pressure = "triangular"'),
+     "s.toml:12: contact.pressure.kind must be 'parabolic', 'uniform', 'hertz', 'power' or 'map' "
+     "(got 'triangular')"),
+    (sub('kind = "flat"', 'kind = "lat100"'),
+     "s.toml:21: machine kind \"lat100\" needs track_radius (disk centre to contact centre), "
+     "e.g. track_radius = \"100 mm\""),
+    (sub('law = "coulomb"', 'law = "exponential"'),
+     "s.toml:17: friction mu is not a parameter of law 'exponential' "
+     "(it takes: mu_static, mu_kinetic, v_c, exponent)"),
+    # contradictory with the closed form
+    (sub('law = "coulomb"\nmu = 1.2', 'law = "static-kinetic"\nmu_static = 1.2\nmu_kinetic = 0.8'),
+     "s.toml:18: friction.law = 'static-kinetic' cannot be honoured by solver 'closed-form' "
+     "(it needs a constant mu, 'coulomb'); use solver = \"bristle\""),
+    (sub('pressure = "parabolic"', 'pressure = "hertz"'),
+     "s.toml:12: contact.pressure = 'hertz' cannot be honoured by solver 'closed-form' "
+     "(it needs 'parabolic' or 'uniform'); use solver = \"bristle\""),
+    (BASE + 'camber = "1 deg"\n',
+     "s.toml:29: test[0].camber = 'non-zero' cannot be honoured by solver 'closed-form' "
+     "(it has no camber model); use solver = \"bristle\""),
+    (sub('solver = "closed-form"', 'solver = "fem"'),
+     "s.toml:3: scenario.solver must be one of 'closed-form' (got 'fem')"),
+    # half length forms
+    (sub('half_length = "3.7 mm"', 'half_length = { load = ["35 N", "115 N"], '
+         'length = ["3.0 mm", "4.4 mm"] }', sub('load = "65 N"', 'load = "130 N"')),
+     "s.toml:27: test[0].load 130 N lies outside the measured range of "
+     "contact.half_length.load [35, 115] N; extend the table"),
+    (sub('half_length = "3.7 mm"', 'half_length = { load = ["35 N"], length = ["3.0 mm", "4 mm"] }'),
+     "s.toml:10: contact.half_length load and length must have the same number of values "
+     "(got 1 and 2)"),
+    # names, TOML syntax, duplicates
+    (BASE + '\n[[test]]\nname = "alpha-sweep"\nspeed = "1 m/s"\nload = "65 N"\n',
+     "test names must be unique (repeated: alpha-sweep)"),
+    (sub('name = "alpha-sweep"', 'name = "a/b"'),
+     "s.toml:25: test[0].name must be a name without '/' that does not start with '.' or a "
+     "space (got 'a/b')"),
+    (sub("mu = 1.2", "mu = "), "s.toml:19: is not valid TOML: Invalid value (at line 19, column 6)"),
+    (sub('kind = "flat"', 'kind = "flat"\ntrack_radius = "1 m"'),
+     "s.toml:21: machine track_radius and disk_radius apply only to kind \"lat100\""),
+]
+
+
+@pytest.mark.parametrize("text,expected", CASES, ids=range(len(CASES)))
+def test_error_message(text, expected):
+    message = error(text)
+    assert message == expected or message == f"s.toml: {expected}"
+
+
+def test_pressure_map_missing_and_malformed(tmp_path):
+    text = sub('pressure = "parabolic"', 'pressure = { map = "p.csv" }')
+    text = sub('solver = "closed-form"', 'solver = "closed-form"', text)
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    from treadsim import load_scenario
+    with pytest.raises(ScenarioError, match=re.escape(
+            f"contact.pressure.map file not found: {tmp_path / 'p.csv'}")):
+        load_scenario(path)
+    (tmp_path / "p.csv").write_text("x [mm],y [mm],pressure [kPa]\n0,0,100\n1,0,abc\n2,1,3\n")
+    with pytest.raises(ScenarioError, match="row 3, column 'pressure' is not a number "
+                                            r"\(got 'abc'\)"):
+        load_scenario(path)
+    (tmp_path / "p.csv").write_text("x [mm],y [mm],p [kPa]\n0,0,100\n")
+    with pytest.raises(ScenarioError, match="has no column 'pressure'"):
+        load_scenario(path)
+    (tmp_path / "p.csv").write_text("x [mm],y [furlongz],pressure [kPa]\n0,0,1\n1,0,1\n0,1,1\n")
+    with pytest.raises(ScenarioError, match=r"column 'y' unit \[furlongz\]"):
+        load_scenario(path)
+
+
+def test_cli_bad_input_exit_2_and_no_file(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(sub("mu = 1.2", "mu = -1"))
+    out = tmp_path / "out.h5"
+    assert main(["run", str(bad), "-o", str(out), "--no-plots"]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == f"treadsim: {bad}:19: friction.mu must be in (0, 5] (got -1.0)"
+    assert "Traceback" not in err
+    assert list(tmp_path.iterdir()) == [bad]
+
+
+def test_cli_missing_file_and_refuses_overwrite(tmp_path, capsys):
+    assert main(["check", str(tmp_path / "nope.toml")]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"treadsim: {tmp_path / 'nope.toml'}: scenario file not found")
+    good = tmp_path / "good.toml"
+    good.write_text(BASE)
+    out = tmp_path / "out.h5"
+    out.write_bytes(b"precious")
+    assert main(["run", str(good), "-o", str(out), "--no-plots"]) == 2
+    assert "exists; use --overwrite" in capsys.readouterr().err
+    assert out.read_bytes() == b"precious"
