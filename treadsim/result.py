@@ -62,7 +62,8 @@ class ContactFields:
     """Contact-patch fields of every point of a test.
 
     Shapes: ``x`` (n_points, n_x), ``y`` (n_points, n_y) cell centres [m] (the patch
-    changes size with load); the others ``(n_points, n_y, n_x)``: deflections ``ex``, ``ey`` [m], ``stick`` (bool),
+    changes size with load); the others ``(n_points, n_y, n_x)``: deflections ``ex``,
+    ``ey`` [m], ``stick`` (bool),
     vertical pressure ``qz`` [Pa, force per unit area], slip velocities of the bristle
     bases ``vsx``, ``vsy`` [m/s], and ``limit`` [m], the friction bound of the deflection
     magnitude ``mu(0) q_z / k`` (the parabola of seed Fig. 8 under parabolic pressure).
