@@ -1,0 +1,93 @@
+"""Contact law of one sliding bristle: the speed v at which its tip slides (Numba).
+
+Equations (``docs/physics.md``, "Contact law per bristle"): with the stuck stress
+``e_star = K e_trial - C V_s`` [Pa], ``D = K dt + C`` [N s/m^3] (diagonal) and
+``m(v) = mu(v) q_z`` [Pa], the sliding speed v > 0 solves
+
+    h(v) = (e*_x / (D_x v + m))^2 + (e*_y / (D_y v + m))^2 - 1 = 0
+
+(isotropic: ``D v + m(v) = |e_star|``). The root is bracketed in ``(0, |e_star| / D_min]``
+and found by Newton's method safeguarded by bisection.
+"""
+
+import math
+
+from numba import njit
+
+from .friction import mu_and_slope
+from .layout import F_COULOMB, F_STATIC_KINETIC
+
+MAX_ITER = 100
+REL_TOL = 1e-14
+
+
+@njit(cache=True, inline="always")
+def sliding_speed(esx, esy, dx_, dy_, qz, friction):
+    """Sliding speed v [m/s] and mu(v) of a bristle whose stuck stress (esx, esy) exceeds
+    the friction bound; ``dx_``, ``dy_`` are D_x, D_y. Returns (v, mu)."""
+    e = math.sqrt(esx * esx + esy * esy)
+    law = int(friction[0])
+    if dx_ == dy_:
+        if law == F_COULOMB or law == F_STATIC_KINETIC:
+            mu, _ = mu_and_slope(1.0, friction)
+            return (e - mu * qz) / dx_, mu
+        return _isotropic(e, dx_, qz, friction)
+    return _anisotropic(esx, esy, dx_, dy_, qz, friction)
+
+
+@njit(cache=True)
+def _isotropic(e, d, qz, friction):
+    """Root of g(v) = d v + mu(v) q_z - |e_star|."""
+    lo, hi = 0.0, e / d
+    mu_lo, _ = mu_and_slope(1e-300, friction)
+    v = min(max((e - mu_lo * qz) / d, 0.5 * hi * 1e-12), hi)
+    mu = mu_lo
+    for _ in range(MAX_ITER):
+        mu, slope = mu_and_slope(v, friction)
+        g = d * v + mu * qz - e
+        if g > 0.0:
+            hi = v
+        else:
+            lo = v
+        gp = d + slope * qz
+        step_ok = gp > 0.0
+        v_new = v - g / gp if step_ok else 0.5 * (lo + hi)
+        if not (lo < v_new < hi):
+            v_new = 0.5 * (lo + hi)
+        if abs(v_new - v) <= REL_TOL * hi or hi - lo <= REL_TOL * hi:
+            v = v_new
+            break
+        v = v_new
+    mu, _ = mu_and_slope(v, friction)
+    return v, mu
+
+
+@njit(cache=True)
+def _anisotropic(esx, esy, dx_, dy_, qz, friction):
+    """Root of h(v) = sum (e*_i / (D_i v + m))^2 - 1 (decreasing where well-posed)."""
+    e = math.sqrt(esx * esx + esy * esy)
+    lo, hi = 0.0, e / min(dx_, dy_)
+    mu_lo, _ = mu_and_slope(1e-300, friction)
+    # start from the isotropic estimate with the mean damping
+    v = min(max((e - mu_lo * qz) / (0.5 * (dx_ + dy_)), 1e-12 * hi), hi)
+    for _ in range(MAX_ITER):
+        mu, slope = mu_and_slope(v, friction)
+        m = mu * qz
+        ax = dx_ * v + m
+        ay = dy_ * v + m
+        h = (esx / ax) ** 2 + (esy / ay) ** 2 - 1.0
+        if h > 0.0:
+            lo = v
+        else:
+            hi = v
+        hp = -2.0 * (esx * esx * (dx_ + slope * qz) / ax**3
+                     + esy * esy * (dy_ + slope * qz) / ay**3)
+        v_new = v - h / hp if hp < 0.0 else 0.5 * (lo + hi)
+        if not (lo < v_new < hi):
+            v_new = 0.5 * (lo + hi)
+        if abs(v_new - v) <= REL_TOL * hi or hi - lo <= REL_TOL * hi:
+            v = v_new
+            break
+        v = v_new
+    mu, _ = mu_and_slope(v, friction)
+    return v, mu

@@ -1,0 +1,46 @@
+"""Array layouts shared by the kernels and their callers (plain constants, no imports).
+
+Axis order is ``(row, x[, component])`` everywhere: row j = 0 .. n_y-1 from y = -b to
++b, cell i = 0 .. n_x-1 from the trailing edge (x = -a) to the leading edge (x = +a).
+
+Bristle state, shape (n_y, n_x), stored as a ring buffer: cell i at phase p lives at
+storage index ``(i + p) % n_x``; each step increments the phase by one.
+  ex, ey    float64  deflection tip - base [m]
+  sliding   uint8    1 while the bristle slides, 0 while it sticks
+
+``params`` float64 (N_PARAMS,):
+"""
+
+P_KX = 0            # stiffness per unit area, x [N/m^3]
+P_KY = 1            # stiffness per unit area, y [N/m^3]
+P_CX = 2            # Kelvin-Voigt damping per unit area, x [N s/m^3]
+P_CY = 3            # Kelvin-Voigt damping per unit area, y [N s/m^3]
+P_DX = 4            # cell length dx [m]
+P_DA = 5            # cell area dA = dx * dy [m^2]
+P_MU_STICK = 6      # mu(0): a stuck bristle holds while |stress| <= mu(0) q_z
+P_MU_RESTICK = 7    # mu(0+): a sliding bristle sticks again when |stress| <= mu(0+) q_z
+N_PARAMS = 8
+
+# ``drive`` float64 (n_steps, N_DRIVE): inputs of each step. The base slip velocity is the
+# affine field V_s(x, y) = (c_x + s y, c_y - s x) [m/s].
+D_CX = 0            # c_x [m/s]
+D_CY = 1            # c_y [m/s]
+D_SPIN = 2          # s [rad/s]
+D_DT = 3            # time step dt = dx / V_r [s]
+N_DRIVE = 4
+
+# ``out`` float64 (n_steps, N_OUT): totals after each step (rows summed in order 0..n_y-1).
+O_FX = 0            # F_x [N]
+O_FY = 1            # F_y [N]
+O_MZ = 2            # M_z about the contact centre [N m]
+O_STICK_AREA = 3    # loaded area whose bristles stick [m^2]
+O_LOADED_AREA = 4   # loaded area (q_z > 0) [m^2]
+O_POWER = 5         # frictional power sum mu q_z v dA [W]
+N_OUT = 6
+
+# ``friction`` float64 (N_FRICTION_MAX,): [law code, parameters...]
+F_COULOMB = 0           # [0, mu]
+F_STATIC_KINETIC = 1    # [1, mu_static, mu_kinetic]
+F_EXPONENTIAL = 2       # [2, mu_static, mu_kinetic, v_c, n]
+F_TREADSIM = 3          # [3, mu0, a_mu]
+F_TABLE = 4             # [4, n, v_0..v_{n-1}, mu_0..mu_{n-1}]
