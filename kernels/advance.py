@@ -30,6 +30,7 @@ from .layout import (
     D_CX,
     D_CY,
     D_DT,
+    D_QSCALE,
     D_SPIN,
     N_OUT,
     O_FX,
@@ -74,12 +75,13 @@ def _advance_row(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params, 
     mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
+        qscale = drive[n, D_QSCALE]
         vsx = c_x + spin * yj              # x part of the slip field, the same along the row
         p = phase + n + 1                  # phase after this step's transport
         fx = fy = mz = stick = loaded = power = 0.0
         for i in range(n_x):
             k = (i + p) % n_x
-            q = qz[j, i]
+            q = qz[j, i] * qscale
             if q <= 0.0 or i > entry_j:
                 ex[j, k] = 0.0
                 ey[j, k] = 0.0

@@ -27,7 +27,8 @@ D_CX = 0            # c_x [m/s]
 D_CY = 1            # c_y [m/s]
 D_SPIN = 2          # s [rad/s]
 D_DT = 3            # time step dt = dx / V_r [s]
-N_DRIVE = 4
+D_QSCALE = 4        # factor on qz this step (a load program at fixed contact size) [-]
+N_DRIVE = 5
 
 # ``out`` float64 (n_steps, N_OUT): totals after each step (rows summed in order 0..n_y-1).
 O_FX = 0            # F_x [N]

@@ -10,6 +10,7 @@ from .layout import (
     D_CX,
     D_CY,
     D_DT,
+    D_QSCALE,
     D_SPIN,
     F_COULOMB,
     F_EXPONENTIAL,
@@ -129,12 +130,14 @@ def advance_rigid_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, par
     dxc, da = params[P_DX], params[P_DA]
     cells = np.arange(n_x)
     is_entry = cells[None, :] == entry[:, None]
-    active = (qz > 0.0) & (cells[None, :] <= entry[:, None])
+    in_row = cells[None, :] <= entry[:, None]
     h_frac = np.where(is_entry, entry_frac[:, None], 1.0)
     xm = x[None, :] + 0.5 * h_frac * dxc
     rows = np.arange(n_y)[:, None]
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
+        q = qz * drive[n, D_QSCALE]
+        active = (q > 0.0) & in_row
         k = (cells + phase + n + 1) % n_x
         eox = np.where(is_entry, 0.0, ex[rows, k[None, :]])
         eoy = np.where(is_entry, 0.0, ey[rows, k[None, :]])
@@ -145,12 +148,12 @@ def advance_rigid_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, par
         etx, ety = eox - vsx * h, eoy - vsy * h
         esx, esy = kx * etx - cx * vsx, ky * ety - cy * vsy
         e2 = esx * esx + esy * esy
-        bound = np.where(was_sliding, params[P_MU_RESTICK], params[P_MU_STICK]) * qz
+        bound = np.where(was_sliding, params[P_MU_RESTICK], params[P_MU_STICK]) * q
         stick = e2 <= bound * bound
         slide = active & ~stick
         tx, ty = np.where(active, esx, 0.0), np.where(active, esy, 0.0)
         new_ex, new_ey = np.where(active, etx, 0.0), np.where(active, ety, 0.0)
-        power = np.zeros_like(qz)
+        power = np.zeros_like(q)
         if slide.any():
             hs = h[slide]
             dx_all, dy_all = kx * hs + cx, ky * hs + cy
@@ -161,8 +164,8 @@ def advance_rigid_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, par
                 sel = hs == hv
                 v[sel], mu[sel] = sliding_speed_numpy(
                     esx[slide][sel], esy[slide][sel], kx * hv + cx, ky * hv + cy,
-                    qz[slide][sel], friction)
-            m = mu * qz[slide]
+                    q[slide][sel], friction)
+            m = mu * q[slide]
             ax, ay = dx_all * v + m, dy_all * v + m
             tx[slide] = m * esx[slide] / ax
             ty[slide] = m * esy[slide] / ay

@@ -42,7 +42,6 @@ def _number(v: Any) -> float:
     return float(v)
 
 
-Length = Annotated[float, _quantity(u.LENGTH), BeforeValidator(lambda v: v)]
 PositiveLength = Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, u.LENGTH)))]
 PositiveForce = Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, u.FORCE)))]
 PositiveSpeed = Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, u.SPEED)))]
@@ -127,6 +126,13 @@ class Meta(_Model):
 class Wheel(_Model):
     radius: PositiveLength
     width: PositiveLength
+    camber_reduction: Annotated[float, BeforeValidator(_number)] = 0.0   # Pacejka's eps_gamma
+
+    @model_validator(mode="after")
+    def _reduction(self) -> Wheel:
+        if not 0.0 <= self.camber_reduction <= 1.0:
+            raise ValueError(f"camber_reduction must be in [0, 1] (got {self.camber_reduction!r})")
+        return self
 
 
 class HalfLength(_Model):
@@ -232,6 +238,7 @@ class Tread(_Model):
     kx_over_ky: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] = 1.0
     loss_factor: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] | None = None
     loss_frequency: _positive_q(u.FREQUENCY) | None = None
+    damping: _positive_q(u.DAMPING_PER_AREA) | None = None
 
     @model_validator(mode="after")
     def _one_stiffness(self) -> Tread:
@@ -243,7 +250,18 @@ class Tread(_Model):
             raise ValueError("shear_modulus and thickness must be given together")
         if (self.loss_factor is None) != (self.loss_frequency is None):
             raise ValueError("loss_factor and loss_frequency must be given together")
+        if self.damping is not None and self.loss_factor is not None:
+            raise ValueError("give damping or loss_factor with loss_frequency, not both")
         return self
+
+    def damping_per_area(self, half_width: float) -> float:
+        """Kelvin-Voigt damping c [N s/m^3] in y: given, or ``eta k / (2 pi f)``, or 0."""
+        if self.damping is not None:
+            return self.damping
+        if self.loss_factor is not None:
+            return (self.loss_factor * self.stiffness_per_area(half_width)
+                    / (2.0 * math.pi * self.loss_frequency))  # type: ignore[operator]
+        return 0.0
 
     def stiffness_per_length(self, half_width: float) -> float:
         """k_b [N/m^2] = k_area * 2b (the closed-form convention)."""
@@ -340,6 +358,11 @@ class Machine(_Model):
     kind: Literal["flat", "lat100"] = "flat"
     track_radius: PositiveLength | None = None
     disk_radius: PositiveLength | None = None
+    disk_centre: Literal["left", "right"] = "left"   # side (+y / -y) of the disk centre
+
+    @property
+    def side(self) -> int:
+        return 1 if self.disk_centre == "left" else -1
 
     @model_validator(mode="after")
     def _lat100(self) -> Machine:
@@ -366,6 +389,14 @@ class Grid(_Model):
     ny: Annotated[int, BeforeValidator(_grid_int)] = 1
 
 
+class SteadyState(_Model):
+    """Controls of the steady-state iteration of the bristle solver."""
+
+    tolerance: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] = 1e-9
+    max_passes: Annotated[int, BeforeValidator(_grid_int)] = 50
+    warm_start: bool = True
+
+
 SpeedSweep = Annotated[Sweep, _sweep(u.SPEED, True)]
 LoadSweep = Annotated[Sweep, _sweep(u.FORCE, True)]
 AngleSweep = Annotated[Sweep, _sweep(u.ANGLE, False)]
@@ -380,6 +411,7 @@ class SteadyTest(_Model):
     slip_angle: AngleSweep = (0.0,)
     slip_ratio: SlipRatio = None
     camber: AngleSweep = (0.0,)
+    path_curvature: Annotated[float, _quantity(u.CURVATURE)] = 0.0
     fields: bool = False
 
     def swept(self) -> tuple[str, ...]:
@@ -410,9 +442,6 @@ class Program(_Model):
         return self
 
 
-Scalar = Annotated[tuple[float, ...], BeforeValidator(lambda v: v)]
-
-
 class TransientTest(_Model):
     name: str = Field(min_length=1, pattern=r"^[^/.\s][^/]*$")
     kind: Literal["transient"]
@@ -423,6 +452,7 @@ class TransientTest(_Model):
     slip_ratio: SlipRatio = None
     camber: AngleSweep = (0.0,)
     program: Program | None = None
+    path_curvature: Annotated[float, _quantity(u.CURVATURE)] = 0.0
     fields: bool = False
 
     @model_validator(mode="after")
@@ -433,10 +463,6 @@ class TransientTest(_Model):
                 raise ValueError(f"{key} of a transient test must be a single value; "
                                  "vary inputs over distance with [test.program]")
         return self
-
-
-def _test_kind(value: Any) -> Any:
-    return value
 
 
 class Scenario(_Model):
@@ -450,6 +476,7 @@ class Scenario(_Model):
     carcass: Carcass = Carcass()
     machine: Machine = Machine()
     grid: Grid = Grid()
+    steady_state: SteadyState = SteadyState()
     test: list[Annotated[SteadyTest | TransientTest, Field(discriminator="kind")]] = Field(
         min_length=1)
 
@@ -468,6 +495,11 @@ class Scenario(_Model):
 
     @model_validator(mode="after")
     def _names_unique(self) -> Scenario:
+        if self.machine.kind == "lat100":
+            for i, t in enumerate(self.test):
+                if t.path_curvature != 0.0:
+                    raise ValueError(f"test[{i}].path_curvature applies to the flat machine; "
+                                     "the LAT100's curvature follows from machine.track_radius")
         names = [t.name for t in self.test]
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:

@@ -42,6 +42,7 @@ def solve(scenario: Scenario, *, method: str | None = None, threads: int | None 
     tests: list[TestResult] = []
     times: dict[str, float] = {}
     status, message = Status.SUCCESS, ""
+    solver.prepare()
     start = time.perf_counter()
     for test in scenario.test:
         n = steady_points(test, scenario).n_points if test.kind == "steady" else 1
@@ -62,7 +63,7 @@ def solve(scenario: Scenario, *, method: str | None = None, threads: int | None 
             break
         if out.status is Status.FAILED and status is Status.SUCCESS:
             status, message = Status.FAILED, f"test {test.name!r}: {out.message}"
-    run_time = time.perf_counter() - start - solver.compile_time
+    run_time = time.perf_counter() - start
     text = scenario.source_text
     return Result(
         success=status is Status.SUCCESS, status=status, message=message, tests=tuple(tests),

@@ -46,6 +46,9 @@ class Method(ABC):
     @abstractmethod
     def check(self, scenario: Scenario) -> None: ...
 
+    def prepare(self) -> None:
+        """Called once before the first test: compile kernels here (time in compile_time)."""
+
     @abstractmethod
     def solve_test(self, scenario: Scenario, test: SteadyTest | TransientTest,
                    progress: Progress | None = None) -> TestResult: ...
@@ -67,4 +70,4 @@ def get_method(name: str, threads: int | None = None) -> Method:
 
 
 def _load_builtin() -> None:
-    from . import closed_form  # noqa: F401
+    from . import bristle, closed_form  # noqa: F401
