@@ -121,7 +121,7 @@ CASES = [
      "s.toml:29: test[0].camber = 'non-zero' cannot be honoured by solver 'closed-form' "
      "(it has no camber model); use solver = \"bristle\""),
     (sub('solver = "closed-form"', 'solver = "fem"'),
-     "s.toml:3: scenario.solver must be one of 'closed-form' (got 'fem')"),
+     "s.toml:3: scenario.solver must be one of 'bristle', 'closed-form' (got 'fem')"),
     # half length forms
     (sub('half_length = "3.7 mm"', 'half_length = { load = ["35 N", "115 N"], '
          'length = ["3.0 mm", "4.4 mm"] }', sub('load = "65 N"', 'load = "130 N"')),

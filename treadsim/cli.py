@@ -85,8 +85,9 @@ def _run(args: argparse.Namespace) -> int:
           f"run {result.stats.run_time:.3g} s, compile {result.stats.compile_time:.3g} s)")
     if not args.no_plots:
         from .plots import plot_result
+        from .reference import closed_form_reference
         folder = args.plots or out.with_name(f"{out.stem}_plots")
-        paths = plot_result(result, folder)
+        paths = plot_result(result, folder, reference=closed_form_reference(scenario))
         print(f"wrote {len(paths)} plot(s) to {folder}")
     if not result.success:
         print(f"treadsim: {result.message}", file=sys.stderr)
@@ -129,9 +130,22 @@ def _plot(args: argparse.Namespace) -> int:
     except (OSError, KeyError) as exc:
         raise TreadsimError(f"{args.results}: not a treadsim results file ({exc})") from None
     folder = args.output or args.results.with_name(f"{args.results.stem}_plots")
-    paths = plot_result(result, folder)
+    paths = plot_result(result, folder, reference=_reference_from_text(result.scenario_text,
+                                                                       str(args.results)))
     print(f"wrote {len(paths)} plot(s) to {folder}")
     return EXIT_OK
+
+
+def _reference_from_text(text: str, source: str) -> dict:
+    """Closed-form overlay for a results file, if its scenario text still validates."""
+    from .reference import closed_form_reference
+    from .scenario import loads_scenario
+
+    try:
+        return closed_form_reference(loads_scenario(text, source=source))
+    except TreadsimError as err:
+        logger.info("no closed-form overlay: %s", err)
+        return {}
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -409,12 +409,14 @@ def _field_limit(fields: ContactFields, index: int, row: int) -> NDArray[np.floa
 
 def plot_result(result: Result, out_dir: Path | str,
                 reference: dict[str, TestResult] | None = None,
-                field_index: int = -1) -> list[Path]:
+                field_index: int | None = None) -> list[Path]:
     """Write the PNG figures (dpi 150) of every test of ``result`` into ``out_dir``.
 
     Per steady test ``<test>_forces.png`` and ``<test>_stationary.png``; per transient
     test ``<test>_transient.png``; with contact fields also ``<test>_patch.png`` and
-    ``<test>_profile.png`` of point ``field_index`` (default the last). ``reference``
+    ``<test>_profile.png`` and the slip-speed map ``<test>_slip_speed.png`` (seed
+    Fig. 25) of point ``field_index`` (default: the point whose stationary share is
+    nearest one half, where stick and slip both show). ``reference``
     maps test names to closed-form results of the same points, overlaid dashed black on
     tests not themselves closed-form. Tests without points are skipped with a warning.
 
@@ -441,12 +443,21 @@ def plot_result(result: Result, out_dir: Path | str,
                            test.name, test.kind)
         if test.fields is not None:
             f = test.fields
-            point = range(test.n_points)[field_index]
+            index = field_index
+            if index is None:
+                index = (-1 if f.ex.shape[0] != test.n_points else
+                         int(np.nanargmin(np.abs(test.stationary_fraction - 0.5))))
+            point = range(test.n_points)[index]
+            field_index_ = index if f.ex.shape[0] == test.n_points else -1
             head = _title(name, test, f"point {point}: alpha = {test.slip_angle[point] * _DEG:.3g}"
                           f" deg, kappa = {test.slip_ratio[point]:.3g}")
-            paths.append(_save(patch_figure(f, field_index, head), out / f"{stem}_patch.png"))
+            paths.append(_save(patch_figure(f, field_index_, head), out / f"{stem}_patch.png"))
             row = f.y.shape[-1] // 2
-            paths.append(_save(profile_figure(f, field_index, row,
-                                              _field_limit(f, field_index, row), head),
+            paths.append(_save(profile_figure(f, field_index_, row,
+                                              _field_limit(f, field_index_, row), head),
                                out / f"{stem}_profile.png"))
+            vs = np.stack([f.vsx[field_index_], f.vsy[field_index_]], axis=-1)
+            paths.append(plot_slip_speed_map(f.x[field_index_], f.y[field_index_], vs,
+                                             out / f"{stem}_slip_speed.png",
+                                             f"{head}\nslip speed of the bristle bases"))
     return paths

@@ -120,7 +120,7 @@ def _slip_ratio(value: Any) -> Any:
 class Meta(_Model):
     name: str = Field(min_length=1)
     description: str = ""
-    solver: str = "closed-form"   # a name in treadsim.solvers.METHODS
+    solver: str = "bristle"   # a name in treadsim.solvers.METHODS
 
 
 class Wheel(_Model):

@@ -64,6 +64,6 @@ def slip_coefficients(machine: Machine, wheel: Wheel, speed: float, slip_angle: 
         surface_spin = -machine.side * speed / float(machine.track_radius)  # type: ignore[arg-type]
         spin = surface_spin - camber_spin
     else:
-        yaw_rate = v_x * path_curvature
+        yaw_rate = speed * path_curvature     # V / R along the path
         spin = -(yaw_rate + camber_spin)
     return SlipCoefficients(c_x=c_x, c_y=c_y, spin=spin)

@@ -37,6 +37,10 @@ class ClosedForm(Method):
 
     name = "closed-form"
 
+    def __init__(self, threads: int | None = None, quiet: bool = False) -> None:
+        super().__init__(threads)
+        self.quiet = quiet
+
     def check(self, scenario: Scenario) -> None:
         def refuse(key: str, found: object, need: str) -> None:
             raise ScenarioError(f"= {found!r} cannot be honoured by solver 'closed-form' "
@@ -58,7 +62,7 @@ class ClosedForm(Method):
                 refuse(f"test[{i}].kind", "transient", "it solves steady state only")
             if any(g != 0.0 for g in test.camber):
                 refuse(f"test[{i}].camber", "non-zero", "it has no camber model")
-        if scenario.machine.kind == "lat100":
+        if scenario.machine.kind == "lat100" and not self.quiet:
             logger.warning("%s: solver 'closed-form' uses the slip at the contact centre on "
                            "the LAT100 and ignores the disk curvature",
                            scenario.source_path or scenario.name)
