@@ -195,7 +195,8 @@ def test_plot_result_writes_every_file(tmp_path, caplog):
         paths = plots.plot_result(make_result(steady, transient, nothing), out, reference)
     names = [p.name for p in paths]
     assert names == ["cornering_A_forces.png", "cornering_A_stationary.png",
-                     "cornering_A_patch.png", "cornering_A_profile.png", "step_transient.png",
+                     "cornering_A_patch.png", "cornering_A_profile.png", "cornering_A_slip_speed.png",
+                     "step_transient.png",
                      "flat_forces.png", "flat_stationary.png"]
     for p in paths:
         assert isinstance(p, Path) and p.parent == out

@@ -19,7 +19,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 import treadsim
 import treadsim.hdf5
 from treadsim.cli import main
-from treadsim.solvers.closed_form import ClosedForm
+from treadsim.solvers import METHODS
 
 SCENARIOS = Path(__file__).parents[1] / "scenarios"
 SCENARIO_FILES = sorted(SCENARIOS.glob("*.toml"))
@@ -48,15 +48,22 @@ def read_text(path: Path) -> str:
     return path.read_bytes().decode("utf-8")
 
 
-def solved(path: Path) -> treadsim.Result:
-    return treadsim.solve(treadsim.load_scenario(path))
+def solved(path: Path, method: str | None = None) -> treadsim.Result:
+    return treadsim.solve(treadsim.load_scenario(path), method=method)
 
 
 def expected_tests(path: Path) -> dict[str, tuple[set[str], int]]:
     """From the TOML alone: test name -> (inputs swept, number of points)."""
     out = {}
-    for t in tomllib.loads(read_text(path))["test"]:
+    doc = tomllib.loads(read_text(path))
+    for t in doc["test"]:
         swept, n = set(), 1
+        if t.get("kind") == "transient":
+            # one point per step of one cell, dx = 2a / nx (fixed half length in mm)
+            a_mm = float(doc["contact"]["half_length"].split()[0])
+            dist_mm = float(t["distance"].split()[0])
+            out[t["name"]] = (set(), math.ceil(dist_mm / (2 * a_mm / doc["grid"]["nx"])))
+            continue
         for key in INPUT_NAMES:
             v = t.get(key)
             if isinstance(v, dict):            # { start, stop, num }
@@ -168,7 +175,8 @@ def brush_by_hand(alpha: float, fz: float, a: float) -> tuple[float, float, floa
 
 @pytest.fixture(scope="module")
 def compound_a_file(tmp_path_factory):
-    return treadsim.write_result(solved(COMPOUND_A),
+    """Compound A solved with the closed form: its numbers can be checked by hand."""
+    return treadsim.write_result(solved(COMPOUND_A, method="closed-form"),
                                  tmp_path_factory.mktemp("A") / "A.h5")
 
 
@@ -295,8 +303,9 @@ def test_existing_file_needs_overwrite(tmp_path):
 
 
 def interrupt_second_test(monkeypatch) -> list[str]:
-    """Make ClosedForm.solve_test run normally once, then raise KeyboardInterrupt."""
-    original = ClosedForm.solve_test
+    """Make the passenger tire's method run its first test, then raise KeyboardInterrupt."""
+    method = METHODS[treadsim.load_scenario(PASSENGER).scenario.solver]
+    original = method.solve_test
     calls: list[str] = []
 
     def solve_test(self, scenario, test, progress=None):
@@ -305,7 +314,7 @@ def interrupt_second_test(monkeypatch) -> list[str]:
             raise KeyboardInterrupt
         return original(self, scenario, test, progress)
 
-    monkeypatch.setattr(ClosedForm, "solve_test", solve_test)
+    monkeypatch.setattr(method, "solve_test", solve_test)
     return calls
 
 

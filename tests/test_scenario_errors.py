@@ -87,10 +87,10 @@ CASES = [
      "(got the bare number 45)"),
     # signs and ranges
     (sub('kb = "7.6 N/mm^2"', 'kb = "-1.2e5 N/m^2"'),
-     "s.toml:15: tread.kb must be > 0 (got -120000 in SI units)"),
+     "s.toml:15: tread.kb must be > 0 N/m^2 (got -120000 N/m^2)"),
     (sub('load = "65 N"', 'load = "0 N"'), "s.toml:27: test[0].load must be > 0 N (got '0 N')"),
     (sub('half_width = "9 mm"', 'half_width = "-9 mm"'),
-     "s.toml:11: contact.half_width must be > 0 (got -0.009 in SI units)"),
+     "s.toml:11: contact.half_width must be > 0 m (got -0.009 m)"),
     (sub("mu = 1.2", "mu = 7"), "s.toml:19: friction.mu must be in (0, 5] (got 7.0)"),
     (sub("mu = 1.2", "mu = 0"), "s.toml:19: friction.mu must be in (0, 5] (got 0.0)"),
     (sub("mu = 1.2", "mu = nan"), "s.toml:19: friction.mu must be finite (got nan)"),
@@ -138,7 +138,23 @@ CASES = [
      "space (got 'a/b')"),
     (sub("mu = 1.2", "mu = "), "s.toml:19: is not valid TOML: Invalid value (at line 19, column 6)"),
     (sub('kind = "flat"', 'kind = "flat"\ntrack_radius = "1 m"'),
-     "s.toml:21: machine track_radius and disk_radius apply only to kind \"lat100\""),
+     "s.toml:21: machine track_radius, disk_radius and disk_centre apply only to kind \"lat100\""),
+    # relations between keys
+    (sub('kind = "flat"', 'kind = "lat100"\ntrack_radius = "200 mm"'),
+     "s.toml:21: machine track_radius (0.2 m) must be smaller than the disk radius (0.175 m)"),
+    (sub('law = "coulomb"\nmu = 1.2', 'law = "static-kinetic"\nmu_static = 0.8\nmu_kinetic = 1.2'),
+     "s.toml:17: friction mu_kinetic (1.2) must not exceed mu_static (0.8)"),
+    (sub('half_width = "9 mm"', 'half_width = "12 mm"'),
+     "contact.half_width (0.012 m) is more than half the wheel width (0.019 m)"),
+    (BASE + "slip_ratio = -1.0\n",
+     "s.toml:29: test[0].slip_ratio must be > -1: the wheel must roll (got -1.0; kappa = -1 is a locked wheel)"),
+    (BASE + "fields = 1\n", "s.toml:29: test[0].fields must be a valid boolean (got 1)"),
+    (BASE + '[test.program]\ndistance = ["0 mm"]\n',
+     's.toml:29: test[0].program applies only to transient tests (kind = "transient")'),
+    (sub('kb = "7.6 N/mm^2"', 'kb = "7.6 N/mm^2"\nloss_factor = 0.2\nloss_frequency = "6 rad/s"'),
+     "s.toml:17: tread.loss_frequency must be a frequency with a unit, e.g. '1 Hz' (got '6 rad/s': an angular velocity; give the frequency f in Hz, omega = 2 pi f)"),
+    (sub('half_length = "3.7 mm"', "half_length = 3.7"),
+     "s.toml:10: contact.half_length must be a length with a unit, e.g. '41 mm' (got the bare number 3.7)"),
 ]
 
 

@@ -1,8 +1,9 @@
 """The operating points of a test: sweeps expanded into flat arrays, SI units.
 
-Two or more sweeps make a grid, stored flat in C order of :data:`SWEEPABLE` given
-in the file (the first swept input varies slowest): every input array holds its value at
-every point, shape (n_points,).
+Two or more sweeps make a grid, stored flat in C order of :data:`SWEEPABLE`
+(speed, load, slip_angle, slip_ratio, camber; the first swept one varies slowest,
+whatever the order of the keys in the file): every input array holds its value at every
+point, shape (n_points,).
 """
 
 from __future__ import annotations

@@ -45,7 +45,15 @@ def read_pressure_map(name: str, scenario_path: str) -> tuple[NDArray[np.float64
 
 
 def check_pressure_map(name: str, scenario_path: str) -> None:
-    """Raise :class:`ScenarioError` unless the map file can be read."""
+    """Raise :class:`ScenarioError` unless the map file can be read and triangulated."""
+    from scipy.interpolate import LinearNDInterpolator
+
     if not name:
         raise ScenarioError("must name a CSV file", key=_KEY)
-    read_pressure_map(name, scenario_path)
+    x, y, p = read_pressure_map(name, scenario_path)
+    try:
+        LinearNDInterpolator(np.column_stack([x, y]), p)
+    except Exception as exc:  # scipy's Qhull errors: collinear or repeated points
+        raise ScenarioError(f"{map_path(name, scenario_path)}: the points cannot be "
+                            f"triangulated ({type(exc).__name__}); give a 2-D cloud of "
+                            "distinct points", key=_KEY) from None

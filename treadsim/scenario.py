@@ -122,6 +122,8 @@ def _clean_loc(loc: Sequence[str | int]) -> tuple[str | int, ...]:
             continue
         if isinstance(part, str) and ("[" in part or "function-" in part):
             continue
+        if part == "value" and out and out[-1] == "half_length":
+            continue   # a plain half_length is stored as {value = ...}
         out.append(part)
     return tuple(out)
 
@@ -165,6 +167,10 @@ def _first_error(exc: ValidationError, text: str, source: str) -> ScenarioError:
     line = _find_line(text, loc)
     if kind == "extra_forbidden":
         table, key = loc[:-1], str(loc[-1])
+        if (len(table) == 2 and table[0] == "test" and key in TransientTest.model_fields
+                and key not in SteadyTest.model_fields):
+            return ScenarioError("applies only to transient tests (kind = \"transient\")",
+                                 file=source, key=dotted(loc), line=line)
         keys = {k for m in _model_at(table) for k in m.model_fields} - _HIDDEN_KEYS
         if table in ((), ("scenario",)) or "kind" not in keys:
             keys |= {"kind"} if table and table[0] in ("test", "machine") else set()
@@ -236,7 +242,7 @@ _SI_UNITS = {
     "distance": "m", "load": "N", "reference_load": "N", "speed": "m/s", "v_c": "m/s",
     "slip_angle": "rad", "camber": "rad", "kb": "N/m^2", "k_area": "N/m^3",
     "shear_modulus": "Pa", "cornering_stiffness": "N/rad", "a_mu": "s/m",
-    "loss_frequency": "Hz",
+    "loss_frequency": "Hz", "damping": "N*s/m^3", "path_curvature": "1/m",
 }
 
 

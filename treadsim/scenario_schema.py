@@ -12,7 +12,7 @@ import math
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, model_validator
 
 from . import units as u
 
@@ -28,9 +28,10 @@ def _quantity(dimension: u.Dimension) -> BeforeValidator:
     return BeforeValidator(lambda v: u.to_si(v, dimension))
 
 
-def _positive(v: float) -> float:
+def _positive(v: float, unit: str = "") -> float:
     if not v > 0.0:
-        raise ValueError(f"must be > 0 (got {v:.6g} in SI units)")
+        u_ = f" {unit}" if unit else ""
+        raise ValueError(f"must be > 0{u_} (got {v:.6g}{u_})")
     return v
 
 
@@ -42,13 +43,12 @@ def _number(v: Any) -> float:
     return float(v)
 
 
-PositiveLength = Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, u.LENGTH)))]
-PositiveForce = Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, u.FORCE)))]
-PositiveSpeed = Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, u.SPEED)))]
-
-
 def _positive_q(dim: u.Dimension) -> Any:
-    return Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, dim)))]
+    return Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, dim), dim.si_unit))]
+
+
+PositiveLength = _positive_q(u.LENGTH)
+PositiveForce = _positive_q(u.FORCE)
 
 
 def _mu(v: Any) -> float:
@@ -109,8 +109,9 @@ def _slip_ratio(value: Any) -> Any:
     if isinstance(value, str):
         raise ValueError(f'must be a number, a list, a sweep table or "free" (got {value!r})')
     parsed = _sweep(None, False).func(value)
-    if any(k < -1.0 for k in parsed):
-        raise ValueError(f"must be >= -1 (got {min(parsed)!r})")
+    if any(k <= -1.0 for k in parsed):
+        raise ValueError(f"must be > -1: the wheel must roll (got {min(parsed)!r}; "
+                         "kappa = -1 is a locked wheel)")
     return parsed
 
 
@@ -168,6 +169,8 @@ class HalfLength(_Model):
                 "must be a length ('3.7 mm'), { load = [...], length = [...] }, "
                 "{ reference_load, reference, exponent } or { cornering_stiffness } "
                 f"(got keys {', '.join(sorted(given)) or 'none'})")
+        if self.exponent is not None and not self.exponent > 0:
+            raise ValueError(f"exponent must be > 0 (got {self.exponent!r})")
         allowed = forms[matches[0]] | ({"exponent"} if matches[0] == "power-law" else set())
         if given - allowed:
             raise ValueError(f"form {matches[0]!r} does not take "
@@ -334,6 +337,10 @@ class Friction(_Model):
                 raise ValueError("table speed must be >= 0 and strictly increasing")
             if any(not 0 < m <= 5 for m in mus):
                 raise ValueError("table mu values must be in (0, 5]")
+        if (self.mu_kinetic is not None and self.mu_static is not None
+                and self.mu_kinetic > self.mu_static):
+            raise ValueError(f"mu_kinetic ({self.mu_kinetic!r}) must not exceed mu_static "
+                             f"({self.mu_static!r})")
         if self.law == "treadsim" and self.a_mu is not None and self.a_mu < 0:
             raise ValueError(f"a_mu must be >= 0 s/m (got {self.a_mu!r} s/m)")
         return self
@@ -358,19 +365,23 @@ class Machine(_Model):
     kind: Literal["flat", "lat100"] = "flat"
     track_radius: PositiveLength | None = None
     disk_radius: PositiveLength | None = None
-    disk_centre: Literal["left", "right"] = "left"   # side (+y / -y) of the disk centre
+    disk_centre: Literal["left", "right"] | None = None  # side (+y / -y); default "left"
 
     @property
     def side(self) -> int:
-        return 1 if self.disk_centre == "left" else -1
+        return -1 if self.disk_centre == "right" else 1
 
     @model_validator(mode="after")
     def _lat100(self) -> Machine:
         if self.kind == "lat100" and self.track_radius is None:
             raise ValueError('kind "lat100" needs track_radius (disk centre to contact centre),'
                              ' e.g. track_radius = "100 mm"')
-        if self.kind == "flat" and (self.track_radius or self.disk_radius):
-            raise ValueError('track_radius and disk_radius apply only to kind "lat100"')
+        if self.kind == "flat" and (self.track_radius or self.disk_radius or self.disk_centre):
+            raise ValueError('track_radius, disk_radius and disk_centre apply only to kind '
+                             '"lat100"')
+        if self.kind == "lat100" and self.track_radius >= self.disk_radius_or_default:  # type: ignore[operator]
+            raise ValueError(f"track_radius ({self.track_radius:.6g} m) must be smaller than "
+                             f"the disk radius ({self.disk_radius_or_default:.6g} m)")
         return self
 
     @property
@@ -394,7 +405,7 @@ class SteadyState(_Model):
 
     tolerance: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] = 1e-9
     max_passes: Annotated[int, BeforeValidator(_grid_int)] = 50
-    warm_start: bool = True
+    warm_start: StrictBool = True
 
 
 SpeedSweep = Annotated[Sweep, _sweep(u.SPEED, True)]
@@ -412,7 +423,7 @@ class SteadyTest(_Model):
     slip_ratio: SlipRatio = None
     camber: AngleSweep = (0.0,)
     path_curvature: Annotated[float, _quantity(u.CURVATURE)] = 0.0
-    fields: bool = False
+    fields: StrictBool = False
 
     def swept(self) -> tuple[str, ...]:
         """Inputs given with more than one value, in the order of SWEEPABLE."""
@@ -434,6 +445,8 @@ class Program(_Model):
     def _lengths(self) -> Program:
         if self.distance[0] != 0.0 or np.any(np.diff(self.distance) < 0):
             raise ValueError("distance must start at 0 and never decrease")
+        if self.slip_ratio is not None and any(k <= -1.0 for k in self.slip_ratio):
+            raise ValueError(f"slip_ratio must be > -1 (got {min(self.slip_ratio)!r})")
         for key in SWEEPABLE:
             values = getattr(self, key)
             if values is not None and len(values) != len(self.distance):
@@ -453,10 +466,12 @@ class TransientTest(_Model):
     camber: AngleSweep = (0.0,)
     program: Program | None = None
     path_curvature: Annotated[float, _quantity(u.CURVATURE)] = 0.0
-    fields: bool = False
+    fields: StrictBool = False
 
     @model_validator(mode="after")
     def _scalars(self) -> TransientTest:
+        if self.slip_ratio == "free" and self.program and self.program.slip_ratio:
+            raise ValueError('slip_ratio = "free" contradicts program.slip_ratio; give one')
         for key in SWEEPABLE:
             value = getattr(self, key)
             if isinstance(value, tuple) and len(value) > 1:
@@ -495,6 +510,9 @@ class Scenario(_Model):
 
     @model_validator(mode="after")
     def _names_unique(self) -> Scenario:
+        if 2.0 * self.contact.half_width > self.wheel.width * (1 + 1e-12):
+            raise ValueError(f"contact.half_width ({self.contact.half_width:.6g} m) is more than "
+                             f"half the wheel width ({self.wheel.width:.6g} m)")
         if self.machine.kind == "lat100":
             for i, t in enumerate(self.test):
                 if t.path_curvature != 0.0:

@@ -48,7 +48,7 @@ FORCE = Dimension("a force", "N", "65 N")
 SPEED = Dimension("a speed", "m/s", "3.7 km/h")
 ANGLE = Dimension("an angle", "rad", "2 deg", angle=True)
 STIFFNESS_PER_LENGTH = Dimension("a stiffness per unit length", "N/m^2", "7.6 N/mm^2")
-STIFFNESS_PER_AREA = Dimension("a stiffness per unit area", "N/m^3", "8.4e11 N/m^3")
+STIFFNESS_PER_AREA = Dimension("a stiffness per unit area", "N/m^3", "4.2e8 N/m^3")
 MODULUS = Dimension("a modulus", "Pa", "7.6 MPa")
 SLOWNESS = Dimension("an inverse speed", "s/m", "0.5 s/m")
 FREQUENCY = Dimension("a frequency", "Hz", "1 Hz")
@@ -84,6 +84,9 @@ def to_si(value: object, dimension: Dimension) -> float:
     if quantity.unitless:
         raise ValueError(f"must be {expected} (got {value!r}, which has no unit)")
     target = ureg.Unit(dimension.si_unit)
+    if dimension is FREQUENCY and _is_angular(quantity):
+        raise ValueError(f"must be {expected} (got {value!r}: an angular velocity; give the "
+                         "frequency f in Hz, omega = 2 pi f)")
     try:
         magnitude = float(quantity.to(target).magnitude)
     except pint.DimensionalityError:
@@ -92,6 +95,11 @@ def to_si(value: object, dimension: Dimension) -> float:
     if not math.isfinite(magnitude):
         raise ValueError(f"must be finite (got {value!r})")
     return magnitude
+
+
+def _is_angular(quantity: pint.Quantity) -> bool:
+    names = " ".join(str(name) for name in quantity.unit_items()).lower()
+    return any(word in names for word in ("radian", "revolution", "degree", "turn"))
 
 
 def _describe(quantity: pint.Quantity) -> str:

@@ -17,9 +17,8 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
-from numpy.typing import NDArray
-
 import treadsim_kernels as tk
+from numpy.typing import NDArray
 from treadsim_kernels import layout as L
 
 from ..errors import ScenarioError
@@ -419,7 +418,8 @@ def well_posedness_margin(scenario: Scenario, test: SteadyTest | TransientTest) 
     k = scenario.tread.stiffness_per_area(b) * min(1.0, scenario.tread.kx_over_ky)
     c = scenario.tread.damping_per_area(b) * min(1.0, scenario.tread.kx_over_ky)
     worst = math.inf
-    speeds = list(test.speed) + list(getattr(test.program, "speed", None) or [])
+    program = getattr(test, "program", None)
+    speeds = list(test.speed) + list(getattr(program, "speed", None) or [])
     for fz in test.load:
         a = scenario.contact.half_length.at(fz, kb)
         grid = build_grid(scenario.contact, a, scenario.grid.nx, scenario.grid.ny,

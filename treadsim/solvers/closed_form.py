@@ -57,7 +57,12 @@ class ClosedForm(Method):
             refuse("carcass.model", scenario.carcass.model, "it has a rigid carcass")
         if scenario.tread.kx_over_ky != 1.0:
             refuse("tread.kx_over_ky", scenario.tread.kx_over_ky, "it is isotropic")
+        if scenario.tread.damping_per_area(scenario.contact.half_width) > 0.0:
+            refuse("tread.loss_factor" if scenario.tread.loss_factor else "tread.damping",
+                   "given", "it has no bristle damping")
         for i, test in enumerate(scenario.test):
+            if test.path_curvature != 0.0:
+                refuse(f"test[{i}].path_curvature", "non-zero", "it has no turn slip")
             if isinstance(test, TransientTest):
                 refuse(f"test[{i}].kind", "transient", "it solves steady state only")
             if any(g != 0.0 for g in test.camber):
