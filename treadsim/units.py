@@ -16,7 +16,8 @@ import pint
 
 __all__ = ["Dimension", "LENGTH", "FORCE", "SPEED", "ANGLE", "STIFFNESS_PER_LENGTH",
            "STIFFNESS_PER_AREA", "MODULUS", "SLOWNESS", "FREQUENCY", "ROTATIONAL_STIFFNESS",
-           "STIFFNESS", "DAMPING", "CORNERING_STIFFNESS", "DAMPING_PER_AREA", "CURVATURE", "ureg", "to_si", "format_si"]
+           "STIFFNESS", "DAMPING", "CORNERING_STIFFNESS", "DAMPING_PER_AREA", "CURVATURE",
+           "ureg", "to_si", "format_si"]
 
 
 _NUMBER_FIRST = re.compile(r"^\s*[-+]?(\d|\.\d|inf|nan)", re.IGNORECASE)
