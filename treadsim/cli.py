@@ -59,6 +59,13 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("scenario", type=Path)
     check.set_defaults(func=_check)
 
+    val = sub.add_parser("validate", help="bristle solver against the closed form and "
+                                          "exact results; non-zero exit on any failure")
+    val.add_argument("--sizes", default="50,100,200,400",
+                     help="grid sizes n_x to run, comma-separated (default 50,100,200,400)")
+    val.add_argument("--threads", type=int, default=None)
+    val.set_defaults(func=_validate)
+
     plot = sub.add_parser("plot", help="plots from a results file")
     plot.add_argument("results", type=Path, help="results file (HDF5)")
     plot.add_argument("-o", "--output", type=Path, metavar="DIR",
@@ -116,6 +123,28 @@ def _check(args: argparse.Namespace) -> int:
     from .scenario import describe, load_scenario
 
     print(describe(load_scenario(args.scenario)))
+    return EXIT_OK
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from .validate import format_table, run_validation
+
+    try:
+        sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
+    except ValueError:
+        raise TreadsimError(f"--sizes must be integers like 50,100,200 (got {args.sizes!r})") from None
+    if len(sizes) < 2 or any(s < 4 for s in sizes):
+        raise TreadsimError(f"--sizes needs at least two grids of n_x >= 4 (got {args.sizes!r})")
+    if args.threads:
+        import numba
+        numba.set_num_threads(args.threads)
+    results = run_validation(sizes)
+    print(format_table(results))
+    failed = [r.name for r in results if not r.passed]
+    if failed:
+        print(f"treadsim: {len(failed)} validation case(s) failed", file=sys.stderr)
+        return EXIT_FAILED
+    print(f"all {len(results)} cases pass")
     return EXIT_OK
 
 
