@@ -132,7 +132,8 @@ def _validate(args: argparse.Namespace) -> int:
     try:
         sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
     except ValueError:
-        raise TreadsimError(f"--sizes must be integers like 50,100,200 (got {args.sizes!r})") from None
+        raise TreadsimError(
+            f"--sizes must be integers like 50,100,200 (got {args.sizes!r})") from None
     if len(sizes) < 2 or any(s < 4 for s in sizes):
         raise TreadsimError(f"--sizes needs at least two grids of n_x >= 4 (got {args.sizes!r})")
     if args.threads:
