@@ -77,10 +77,12 @@ def _advance_row(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params, 
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
         qscale = drive[n, D_QSCALE]
         vsx = c_x + spin * yj              # x part of the slip field, the same along the row
-        p = phase + n + 1                  # phase after this step's transport
+        k0 = (phase + n + 1) % n_x         # ring-buffer phase after this step's transport
         fx = fy = mz = stick = loaded = power = 0.0
         for i in range(n_x):
-            k = (i + p) % n_x
+            k = i + k0
+            if k >= n_x:
+                k -= n_x
             q = qz[j, i] * qscale
             if q <= 0.0 or i > entry_j:
                 ex[j, k] = 0.0

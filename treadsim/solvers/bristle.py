@@ -348,30 +348,30 @@ def run_kernel(state: _State, setup: _Setup, drive: NDArray[np.float64]) -> NDAr
 
 def steady_state(state: _State, setup: _Setup, coeffs: SlipCoefficients, dt: float,
                  max_passes: int, tolerance: float, kappa: float) -> _PointOut:
-    """Run whole contact passes until the forces after two passes agree.
+    """Run contact passes until one more step leaves the forces unchanged.
 
-    Converged when |dF_x|, |dF_y| <= tol mu(0) F_z and |dM_z| <= tol mu(0) F_z a.
+    The steady state of the Courant-1 scheme is a fixed point of a single step: after each
+    pass (n_x steps) one check step is taken, and the point has converged when it changes
+    F_x, F_y by at most ``tol mu(0) F_z`` and M_z by at most ``tol mu(0) F_z a``. With a
+    rigid carcass one pass flushes every bristle, so one pass (plus the check step) is exact.
     """
     g = setup.grid
     drive = np.empty((g.n_x, L.N_DRIVE))
     drive[:] = (coeffs.c_x, coeffs.c_y, coeffs.spin, dt, 1.0)
     scale = np.array([1.0, 1.0, 1.0 / g.a]) / (setup.mu0 * setup.fz)
-    prev = None
+    forces = [L.O_FX, L.O_FY, L.O_MZ]
     out = None
     for p in range(1, max_passes + 1):
         out = run_kernel(state, setup, drive)
-        last = out[-1].copy()
-        if prev is not None:
-            change = np.abs(last[[L.O_FX, L.O_FY, L.O_MZ]] - prev[[L.O_FX, L.O_FY, L.O_MZ]])
-            if np.all(change * scale <= tolerance):
-                return _PointOut(last, p, True, kappa, coeffs)
-        prev = last
+        check = run_kernel(state, setup, drive[:1])[-1]
+        if np.all(np.abs(check[forces] - out[-1, forces]) * scale <= tolerance):
+            return _PointOut(check, p, True, kappa, coeffs)
     assert out is not None
     spread = np.ptp(out[:, [L.O_FX, L.O_FY]], axis=0).max() / (setup.mu0 * setup.fz)
     why = (f"chatter: forces keep changing step to step by {spread:.2g} mu F_z (friction "
            "falling with sliding speed, too little damping)" if spread > 1e3 * tolerance
            else "forces still changing")
-    return _PointOut(prev, max_passes, False, kappa, coeffs,
+    return _PointOut(check, max_passes, False, kappa, coeffs,
                      f"no steady state after {max_passes} passes ({why})")
 
 
