@@ -219,3 +219,17 @@ def test_transient_reaches_the_steady_closed_form():
 def test_validation_case_small(name):
     result = CASES[name]((50, 100, 200))
     assert result.passed, f"{name}: {result.detail}"
+
+
+def test_chatter_is_reported_without_damping_and_gone_with_it():
+    """Undamped falling friction: stick and slip alternate along the row (the bristles
+    chatter); the result says so. A loss factor of 0.3 at 10 Hz removes it."""
+    exp_law = ('law = "exponential"\nmu_static = 1.2\nmu_kinetic = 0.6\nv_c = "0.5 m/s"\n'
+               'exponent = 1')
+    tests = ('[[test]]\nname = "t"\nspeed = "3.7 km/h"\nload = "65 N"\n'
+             'slip_angle = ["10 deg", "20 deg"]\nslip_ratio = 0.0\n')
+    bare = treadsim.solve(treadsim.loads_scenario(scenario_text(100, tests, friction=exp_law)))
+    assert "chatter at 2 of 2 point(s)" in bare.tests[0].message
+    damped = treadsim.solve(treadsim.loads_scenario(scenario_text(
+        100, tests, friction=exp_law, tread_extra='loss_factor = 0.3\nloss_frequency = "10 Hz"')))
+    assert damped.tests[0].message == ""

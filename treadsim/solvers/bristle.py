@@ -31,6 +31,9 @@ from . import Method, Progress, register
 
 logger = logging.getLogger(__name__)
 
+MAX_ALTERNATIONS = 4
+"""More stick/slip changes than this along one row of a steady state signal chatter (a
+well-posed row sticks at the front and slides behind, possibly sticking again once)."""
 FX_TOLERANCE = 1e-7
 """Free rolling: |F_x| <= FX_TOLERANCE * mu(0) F_z ends the slip-ratio iteration."""
 MAX_FREE_ITER = 40
@@ -214,6 +217,7 @@ class Bristle(Method):
         grids: dict[float, BristleGrid] = {}
         fields = _FieldStore(n, scenario.grid.ny, scenario.grid.nx) if test.fields else None
         messages: list[str] = []
+        chatter = np.zeros(n, dtype=np.int64)
         done = 0
         status = Status.SUCCESS
         try:
@@ -229,6 +233,7 @@ class Bristle(Method):
                 kappa[p], passes[p], converged[p] = out.slip_ratio, out.passes, out.converged
                 if not out.converged:
                     messages.append(f"point {p}: {out.message}")
+                chatter[p] = stick_slip_alternations(state, setup)
                 if fields is not None:
                     fields.store(p, state, setup, out.coeffs)
                 done = p + 1
@@ -245,6 +250,15 @@ class Bristle(Method):
             trail = np.where(fy != 0.0, -mz / np.where(fy != 0.0, fy, 1.0), np.nan)
         message = "; ".join(messages[:3]) + (f" (+{len(messages) - 3} more)"
                                              if len(messages) > 3 else "")
+        chattering = np.flatnonzero(chatter[:done] > MAX_ALTERNATIONS)
+        if chattering.size:
+            note = (f"chatter at {chattering.size} of {done} point(s): stick and slip "
+                    f"alternate up to {chatter.max()} times along a row; sliding is "
+                    "ill-posed (friction falls with speed faster than the bristles are "
+                    "damped) and the forces depend on the grid; give tread.loss_factor "
+                    "with tread.loss_frequency, or tread.damping")
+            logger.warning("test %r: %s", test.name, note)
+            message = f"{message}; {note}" if message else note
         return TestResult(
             name=test.name, kind=TestKind.STEADY, method=self.name, swept=pts.swept,
             slip_angle=pts.slip_angle[keep], slip_ratio=kappa[keep], camber=pts.camber[keep],
@@ -373,6 +387,14 @@ def steady_state(state: _State, setup: _Setup, coeffs: SlipCoefficients, dt: flo
            else "forces still changing")
     return _PointOut(check, max_passes, False, kappa, coeffs,
                      f"no steady state after {max_passes} passes ({why})")
+
+
+def stick_slip_alternations(state: _State, setup: _Setup) -> int:
+    """Largest number of stick/slip changes along a row over the loaded cells."""
+    sliding = state.sliding[:, state.cells()].astype(np.int8)
+    loaded = setup.qz > 0.0
+    changes = (np.diff(sliding, axis=1) != 0) & loaded[:, 1:] & loaded[:, :-1]
+    return int(changes.sum(axis=1).max()) if changes.size else 0
 
 
 def _free_rolling(solve_at, setup: _Setup) -> _PointOut:
