@@ -52,8 +52,8 @@ def brush_integrals(sigma: float, kb: float, a: float, mu: float, fz: float,
     grid = np.linspace(-a, a * (1 - 1e-9), 4001)
     sign_change = np.nonzero(np.diff(np.sign([excess(xi) for xi in grid])))[0]
     kinks = [brentq(excess, grid[i], grid[i + 1], xtol=1e-16) for i in sign_change]
-    f = quad(q, -a, a, points=kinks or None, limit=200, epsabs=0, epsrel=1e-13)[0]
-    m = quad(lambda x: q(x) * x, -a, a, points=kinks or None, limit=200, epsabs=1e-15 * f * a,
+    f = quad(q, -a, a, points=kinks or None, limit=200, epsabs=0, epsrel=1e-12)[0]
+    m = quad(lambda x: q(x) * x, -a, a, points=kinks or None, limit=200, epsabs=1e-14 * f * a,
              epsrel=1e-13)[0]
     xs = np.linspace(-a, a, 200001)
     stick = np.array([kb * (a - xi) * s <= mu * qz(xi) for xi in xs])
