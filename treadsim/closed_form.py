@@ -340,10 +340,8 @@ def uniform_pressure_sliding_slip(kb: ArrayLike, a: ArrayLike, mu: ArrayLike,
 def _uniform_adhesion_share(sigma: ArrayLike, kb: ArrayLike, a: ArrayLike, mu: ArrayLike,
                             fz: ArrayLike) -> FloatArray:
     """``l / (2a) = min(1, sigma_1 / |sigma|)`` for uniform pressure."""
-    s = np.abs(_f(sigma))
-    s1 = uniform_pressure_sliding_slip(kb, a, mu, fz)
-    with np.errstate(divide="ignore"):
-        return np.where(s > s1, s1 / np.where(s > 0, s, 1.0), 1.0)
+    s, s1 = np.broadcast_arrays(np.abs(_f(sigma)), uniform_pressure_sliding_slip(kb, a, mu, fz))
+    return np.divide(s1, s, out=np.ones(s.shape), where=s > s1)
 
 
 def uniform_pressure_force(sigma: ArrayLike, kb: ArrayLike, a: ArrayLike, mu: ArrayLike,
