@@ -233,3 +233,26 @@ def test_chatter_is_reported_without_damping_and_gone_with_it():
     damped = treadsim.solve(treadsim.loads_scenario(scenario_text(
         100, tests, friction=exp_law, tread_extra='loss_factor = 0.3\nloss_frequency = "10 Hz"')))
     assert damped.tests[0].message == ""
+
+
+def test_ctrl_c_mid_sweep_keeps_completed_points(monkeypatch):
+    """Ctrl-C during the fourth point of a sweep: the three completed points are kept and
+    the test and the run say "interrupted"."""
+    import treadsim.solvers.bristle as bristle
+    original = bristle.steady_state
+    calls = []
+
+    def interrupting(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 4:
+            raise KeyboardInterrupt
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(bristle, "steady_state", interrupting)
+    tests = ('[[test]]\nname = "t"\nspeed = "3.7 km/h"\nload = "65 N"\n'
+             'slip_angle = { start = "0 deg", stop = "9 deg", num = 10 }\nslip_ratio = 0.0\n')
+    result = treadsim.solve(treadsim.loads_scenario(scenario_text(20, tests)))
+    assert result.status == "interrupted" and not result.success
+    t = result.tests[0]
+    assert t.status == "interrupted" and t.n_points == 3
+    np.testing.assert_allclose(np.degrees(t.slip_angle), [0.0, 1.0, 2.0])
