@@ -25,7 +25,7 @@ Arguments of :func:`advance_rigid` (all float64 unless noted):
 
 from numba import njit, prange
 
-from .contact import sliding_speed
+from .contact import update_bristle
 from .layout import (
     D_CX,
     D_CY,
@@ -102,32 +102,18 @@ def _advance_row(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params, 
                 h = dt
                 xm = x[i] + 0.5 * dxc
             vsy = c_y - spin * xm
-            etx = eox - vsx * h
-            ety = eoy - vsy * h
-            esx = kx * etx - cx * vsx
-            esy = ky * ety - cy * vsy
-            e2 = esx * esx + esy * esy
-            bound = (mu_restick if was_sliding else mu_stick) * q
             loaded += 1.0
-            if e2 <= bound * bound:
-                ex[j, k] = etx
-                ey[j, k] = ety
-                sliding[j, k] = 0
-                tx, ty = esx, esy
-                stick += 1.0
-            else:
-                dx_ = kx * h + cx
-                dy_ = ky * h + cy
-                v, mu = sliding_speed(esx, esy, dx_, dy_, q, friction)
-                m = mu * q
-                ax = dx_ * v + m
-                ay = dy_ * v + m
-                tx = m * esx / ax
-                ty = m * esy / ay
-                ex[j, k] = etx - v * esx / ax * h
-                ey[j, k] = ety - v * esy / ay * h
+            enx, eny, tx, ty, slides, pw = update_bristle(
+                eox, eoy, vsx, vsy, 0.0, 0.0, h, 0.0, q, kx, ky, cx, cy,
+                mu_restick if was_sliding else mu_stick, friction)
+            ex[j, k] = enx
+            ey[j, k] = eny
+            if slides:
                 sliding[j, k] = 1
-                power += m * v
+                power += pw
+            else:
+                sliding[j, k] = 0
+                stick += 1.0
             fx += tx
             fy += ty
             mz += x[i] * ty - yj * tx

@@ -91,3 +91,34 @@ def _anisotropic(esx, esy, dx_, dy_, qz, friction):
         v = v_new
     mu, _ = mu_and_slope(v, friction)
     return v, mu
+
+
+@njit(cache=True, inline="always")
+def update_bristle(eox, eoy, vsx, vsy, ddx, ddy, h, inv_h, q, kx, ky, cx, cy, mu_bound,
+                   friction):
+    """One bristle over one step of duration h [s].
+
+    The base slips by ``V_s h`` under the tip and the carcass moves the base by
+    ``(ddx, ddy)`` [m]; with the tip held the trial deflection is
+    ``e_trial = e_old - V_s h - dd`` and the stuck stress
+    ``e_star = K e_trial - C (V_s + dd / h)`` (``inv_h = 1/h``). Sticks while
+    ``|e_star| <= mu_bound q``, else slides at the speed of :func:`sliding_speed`.
+
+    Returns ``(ex_new, ey_new, tau_x, tau_y, slides, power)`` with the stress tau [Pa]
+    and the frictional power per unit area [W/m^2].
+    """
+    etx = eox - vsx * h - ddx
+    ety = eoy - vsy * h - ddy
+    esx = kx * etx - cx * (vsx + ddx * inv_h)
+    esy = ky * ety - cy * (vsy + ddy * inv_h)
+    bound = mu_bound * q
+    if esx * esx + esy * esy <= bound * bound:
+        return etx, ety, esx, esy, False, 0.0
+    dx_ = kx * h + cx
+    dy_ = ky * h + cy
+    v, mu = sliding_speed(esx, esy, dx_, dy_, q, friction)
+    m = mu * q
+    ax = dx_ * v + m
+    ay = dy_ * v + m
+    return (etx - v * esx / ax * h, ety - v * esy / ay * h, m * esx / ax, m * esy / ay,
+            True, m * v)

@@ -45,3 +45,35 @@ F_STATIC_KINETIC = 1    # [1, mu_static, mu_kinetic]
 F_EXPONENTIAL = 2       # [2, mu_static, mu_kinetic, v_c, n]
 F_TREADSIM = 3          # [3, mu0, a_mu]
 F_TABLE = 4             # [4, n, v_0..v_{n-1}, mu_0..mu_{n-1}]
+
+# --------------------------------------------------------------------------- elastic carcass
+# ``carcass`` float64 (N_CARCASS,): a stiffness <= 0 leaves that mode rigid.
+C_KX = 0            # longitudinal stiffness c_x [N/m] (uniform shift u of the base line)
+C_KY = 1            # lateral stiffness c_y [N/m] (uniform shift v)
+C_KPSI = 2          # yaw stiffness c_psi [N m/rad] (twist psi about the contact centre)
+C_DX = 3            # damping of u [N s/m]
+C_DY = 4            # damping of v [N s/m]
+C_DPSI = 5          # damping of psi [N m s/rad]
+C_TENSION = 6       # string tension S [N] of the lateral bending mode w(x); <= 0: none
+C_FOUNDATION = 7    # string foundation stiffness k_w [N/m^2]
+C_TOL = 8           # convergence tolerance of the carcass iteration [m]
+C_MAX_ITER = 9      # iteration limit per step
+N_CARCASS = 10
+
+# ``cstate`` float64 (3 + n_x,): [u, v, psi, w_0 .. w_{n_x-1}] (w per cell, not transported)
+S_U = 0
+S_V = 1
+S_PSI = 2
+S_W = 3
+
+# ``eout`` float64 (n_steps, N_EOUT): per-step outputs of the elastic kernel besides ``out``
+E_U = 0             # u [m]
+E_V = 1             # v [m]
+E_PSI = 2           # psi [rad]
+E_ITER = 3          # carcass iterations used (MAX_ITER + 1: not converged)
+E_INPUT_POWER = 4   # slip power fed to the bristles, -sum tau . V_s dA [W]
+E_DAMPING_POWER = 5  # Kelvin-Voigt dissipation sum C edot^2 dA [W]
+E_STORED = 6        # elastic energy of the bristles, sum K e^2 / 2 dA [J]
+E_OUTFLOW = 7       # elastic energy carried out of the contact this step [J]
+E_CARCASS_WORK = 8  # work done on the carcass this step, sum tau . dd dA [J]
+N_EOUT = 9
