@@ -7,6 +7,7 @@ signature in :mod:`treadsim_kernels.numpy_twin`. Axis order is ``(row, x[, compo
 """
 
 from .advance import advance_rigid
+from .elastic import advance_elastic
 from .numpy_twin import advance_rigid_numpy
 
-__all__ = ["advance_rigid", "advance_rigid_numpy"]
+__all__ = ["advance_rigid", "advance_elastic", "advance_rigid_numpy"]

@@ -54,6 +54,9 @@ SERIES: dict[str, tuple[str, str, str]] = {
     "time": ("time", "s", "time since the start of the test"),
     "passes": ("passes", "1", "contact passes used to reach steady state (0: closed form)"),
     "converged": ("converged", "1", "point reached steady state"),
+    "carcass_u": ("carcass_longitudinal", "m", "longitudinal shift u of the carcass base line"),
+    "carcass_v": ("carcass_lateral", "m", "lateral shift v of the carcass base line"),
+    "carcass_psi": ("carcass_yaw", "rad", "yaw twist psi of the carcass base line"),
 }
 
 
@@ -108,6 +111,9 @@ class TestResult:
     distance: FloatArray | None = None
     time: FloatArray | None = None
     fields: ContactFields | None = None
+    carcass_u: FloatArray | None = None      # elastic carcass only
+    carcass_v: FloatArray | None = None
+    carcass_psi: FloatArray | None = None
     status: Status = Status.SUCCESS
     message: str = ""
 

@@ -243,6 +243,9 @@ _SI_UNITS = {
     "slip_angle": "rad", "camber": "rad", "kb": "N/m^2", "k_area": "N/m^3",
     "shear_modulus": "Pa", "cornering_stiffness": "N/rad", "a_mu": "s/m",
     "loss_frequency": "Hz", "damping": "N*s/m^3", "path_curvature": "1/m",
+    "lateral_stiffness": "N/m", "longitudinal_stiffness": "N/m", "yaw_stiffness": "N*m/rad",
+    "lateral_damping": "N*s/m", "longitudinal_damping": "N*s/m", "yaw_damping": "N*m*s/rad",
+    "string_tension": "N", "string_foundation": "N/m^2", "hub_radius": "m",
 }
 
 

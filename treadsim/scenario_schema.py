@@ -358,7 +358,46 @@ class Friction(_Model):
 
 
 class Carcass(_Model):
+    """Carcass compliance (``docs/physics.md`` Sect. 4). With ``model = "elastic"`` any
+    subset of the modes may be given; the others stay rigid."""
+
     model: Literal["rigid", "elastic"] = "rigid"
+    lateral_stiffness: _positive_q(u.STIFFNESS) | None = None
+    longitudinal_stiffness: _positive_q(u.STIFFNESS) | None = None
+    yaw_stiffness: _positive_q(u.ROTATIONAL_STIFFNESS) | None = None
+    lateral_damping: _positive_q(u.DAMPING) | None = None
+    longitudinal_damping: _positive_q(u.DAMPING) | None = None
+    yaw_damping: _positive_q(u.ROTATIONAL_DAMPING) | None = None
+    string_tension: _positive_q(u.FORCE) | None = None
+    string_foundation: _positive_q(u.STIFFNESS_PER_LENGTH) | None = None
+    estimate: Literal["grosch-wheel"] | None = None
+    hub_radius: PositiveLength | None = None
+    shear_modulus: _positive_q(u.MODULUS) | None = None
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Carcass:
+        given = {k for k, v in self if v is not None and k != "model"}
+        if self.model == "rigid" and given:
+            raise ValueError(f'model "rigid" takes no other keys (got {", ".join(sorted(given))}'
+                             '); set model = "elastic"')
+        if self.model == "elastic":
+            modes = {"lateral_stiffness", "longitudinal_stiffness", "yaw_stiffness",
+                     "string_tension"}
+            if not (given & modes) and self.estimate is None:
+                raise ValueError('model "elastic" needs at least one of lateral_stiffness, '
+                                 'longitudinal_stiffness, yaw_stiffness, string_tension with '
+                                 'string_foundation, or estimate = "grosch-wheel"')
+            if (self.string_tension is None) != (self.string_foundation is None):
+                raise ValueError("string_tension and string_foundation must be given together")
+            if self.estimate is None and (self.hub_radius or self.shear_modulus):
+                raise ValueError('hub_radius and shear_modulus apply to estimate = "grosch-wheel"')
+            for mode, damp in (("lateral", self.lateral_damping),
+                               ("longitudinal", self.longitudinal_damping),
+                               ("yaw", self.yaw_damping)):
+                stiff = getattr(self, f"{mode}_stiffness")
+                if damp is not None and stiff is None and self.estimate is None:
+                    raise ValueError(f"{mode}_damping needs {mode}_stiffness")
+        return self
 
 
 class Machine(_Model):

@@ -42,7 +42,7 @@ def solve(scenario: Scenario, *, method: str | None = None, threads: int | None 
     tests: list[TestResult] = []
     times: dict[str, float] = {}
     status, message = Status.SUCCESS, ""
-    solver.prepare()
+    solver.prepare(scenario)
     start = time.perf_counter()
     for test in scenario.test:
         n = steady_points(test, scenario).n_points if test.kind == "steady" else 1

@@ -17,6 +17,7 @@ import pint
 __all__ = ["Dimension", "LENGTH", "FORCE", "SPEED", "ANGLE", "STIFFNESS_PER_LENGTH",
            "STIFFNESS_PER_AREA", "MODULUS", "SLOWNESS", "FREQUENCY", "ROTATIONAL_STIFFNESS",
            "STIFFNESS", "DAMPING", "CORNERING_STIFFNESS", "DAMPING_PER_AREA", "CURVATURE",
+           "ROTATIONAL_DAMPING",
            "ureg", "to_si", "format_si"]
 
 
@@ -56,6 +57,7 @@ FREQUENCY = Dimension("a frequency", "Hz", "1 Hz")
 STIFFNESS = Dimension("a stiffness", "N/m", "150 N/mm")
 ROTATIONAL_STIFFNESS = Dimension("a rotational stiffness", "N*m/rad", "1.2 N*m/deg")
 DAMPING = Dimension("a damping coefficient", "N*s/m", "50 N*s/m")
+ROTATIONAL_DAMPING = Dimension("a rotational damping", "N*m*s/rad", "0.01 N*m*s/rad")
 CORNERING_STIFFNESS = Dimension("a cornering stiffness", "N/rad", "210 N/rad")
 DAMPING_PER_AREA = Dimension("a damping per unit area", "N*s/m^3", "2e6 N*s/m^3")
 CURVATURE = Dimension("a curvature", "1/m", "0.02 /m")

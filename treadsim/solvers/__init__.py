@@ -46,7 +46,7 @@ class Method(ABC):
     @abstractmethod
     def check(self, scenario: Scenario) -> None: ...
 
-    def prepare(self) -> None:  # noqa: B027 - optional hook, a no-op by default
+    def prepare(self, scenario: Scenario) -> None:  # noqa: B027 - optional, no-op by default
         """Called once before the first test: compile kernels here (time in compile_time)."""
 
     @abstractmethod

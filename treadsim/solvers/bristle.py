@@ -21,6 +21,7 @@ import treadsim_kernels as tk
 from numpy.typing import NDArray
 from treadsim_kernels import layout as L
 
+from ..carcass import carcass_parameters
 from ..errors import ScenarioError
 from ..grid import BristleGrid, build_grid
 from ..points import TestPoints, steady_points
@@ -37,7 +38,8 @@ well-posed row sticks at the front and slides behind, possibly sticking again on
 FX_TOLERANCE = 1e-7
 """Free rolling: |F_x| <= FX_TOLERANCE * mu(0) F_z ends the slip-ratio iteration."""
 MAX_FREE_ITER = 40
-_compile_time: float | None = None
+_compiled: dict[str, float] = {}
+"""Seconds each kernel took to compile (or load from the cache) in this process."""
 
 
 # --------------------------------------------------------------------------- packing
@@ -94,7 +96,9 @@ class _State:
         self.ex = np.zeros((self.n_y, self.n_x))
         self.ey = np.zeros((self.n_y, self.n_x))
         self.sliding = np.zeros((self.n_y, self.n_x), dtype=np.uint8)
+        self.carcass = np.zeros(L.S_W + self.n_x)     # [u, v, psi, w...] (elastic carcass)
         self.phase = 0
+        self.eout: NDArray[np.float64] | None = None  # last elastic step outputs
 
     def cells(self) -> NDArray[np.int64]:
         """Storage index of each cell i (ring buffer)."""
@@ -111,6 +115,7 @@ class _Setup:
     friction: NDArray[np.float64]
     mu0: float
     fz: float
+    carcass: NDArray[np.float64] | None    # packed carcass, None: rigid
 
 
 @dataclass
@@ -133,9 +138,6 @@ class Bristle(Method):
     name = "bristle"
 
     def check(self, scenario: Scenario) -> None:
-        if scenario.carcass.model != "rigid":
-            raise ScenarioError("= 'elastic' is not available yet in solver 'bristle' "
-                                "(rigid carcass only)", key="carcass.model")
         free_default = scenario.machine.kind == "lat100"
         for i, test in enumerate(scenario.test):
             if isinstance(test, TransientTest):
@@ -162,27 +164,28 @@ class Bristle(Method):
 
     # ----------------------------------------------------------------- solve
 
-    def prepare(self) -> None:
-        self._warm_up()
+    def prepare(self, scenario: Scenario) -> None:
+        self._warm_up(elastic=scenario.carcass.model == "elastic")
 
     def solve_test(self, scenario: Scenario, test: SteadyTest | TransientTest,
                    progress: Progress | None = None) -> TestResult:
-        self._warm_up()
+        self._warm_up(elastic=scenario.carcass.model == "elastic")
         if self.threads:
             numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
         if isinstance(test, TransientTest):
             return self._transient(scenario, test, progress)
         return self._steady_test(scenario, test, progress)
 
-    def _warm_up(self) -> None:
-        """Compile (or load from cache) the kernel once, timing it apart from the run."""
-        global _compile_time
-        if _compile_time is None:
-            t0 = time.perf_counter()
-            _call_kernel_tiny()
-            _compile_time = time.perf_counter() - t0
-            self.compile_time = _compile_time
-            logger.info("kernels ready in %.3g s (compile or cache load)", _compile_time)
+    def _warm_up(self, elastic: bool = False) -> None:
+        """Compile (or load from cache) the kernels once, timing it apart from the run."""
+        for kind in ("rigid", "elastic") if elastic else ("rigid",):
+            if kind not in _compiled:
+                t0 = time.perf_counter()
+                _call_kernel_tiny(elastic=kind == "elastic")
+                _compiled[kind] = time.perf_counter() - t0
+                self.compile_time += _compiled[kind]
+                logger.info("%s kernel ready in %.3g s (compile or cache load)", kind,
+                            _compiled[kind])
 
     def _setup(self, scenario: Scenario, fz: float, grids: dict[float, BristleGrid]) -> _Setup:
         b = scenario.contact.half_width
@@ -203,13 +206,15 @@ class Bristle(Method):
         params[L.P_MU_RESTICK] = restick_value(scenario.friction)
         return _Setup(grid=grid, qz=grid.pressure(fz), params=params,
                       friction=pack_friction(scenario.friction),
-                      mu0=scenario.friction.static_value, fz=fz)
+                      mu0=scenario.friction.static_value, fz=fz,
+                      carcass=carcass_parameters(scenario, a))
 
     def _steady_test(self, scenario: Scenario, test: SteadyTest,
                      progress: Progress | None) -> TestResult:
         pts = steady_points(test, scenario)
         n = pts.n_points
-        cols = {k: np.full(n, np.nan) for k in ("fx", "fy", "mz", "stick", "power")}
+        cols = {k: np.full(n, np.nan) for k in ("fx", "fy", "mz", "stick", "power", "u", "v",
+                                                 "psi")}
         kappa = pts.slip_ratio.copy()
         passes = np.zeros(n, dtype=np.int64)
         converged = np.zeros(n, dtype=bool)
@@ -230,6 +235,8 @@ class Bristle(Method):
                                                                         L.O_MZ]]
                 cols["stick"][p] = out.totals[L.O_STICK_AREA] / out.totals[L.O_LOADED_AREA]
                 cols["power"][p] = out.totals[L.O_POWER]
+                if state.eout is not None:
+                    cols["u"][p], cols["v"][p], cols["psi"][p] = state.eout[-1, :3]
                 kappa[p], passes[p], converged[p] = out.slip_ratio, out.passes, out.converged
                 if not out.converged:
                     messages.append(f"point {p}: {out.message}")
@@ -267,6 +274,7 @@ class Bristle(Method):
             stationary_fraction=cols["stick"][keep], frictional_power=cols["power"][keep],
             passes=passes[keep], converged=converged[keep],
             fields=None if fields is None else fields.result(done),
+            **_carcass_series(scenario, cols["u"][keep], cols["v"][keep], cols["psi"][keep]),
             status=status, message=message)
 
     def _point(self, scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
@@ -337,7 +345,16 @@ class Bristle(Method):
             frictional_power=out[:, L.O_POWER].copy(),
             passes=np.zeros(n_steps, dtype=np.int64), converged=np.ones(n_steps, dtype=bool),
             distance=(np.arange(n_steps) + 1.0) * grid.dx, time=np.cumsum(drive[:, L.D_DT]),
-            fields=fields)
+            fields=fields,
+            **({} if state.eout is None else _carcass_series(
+                scenario, state.eout[:, L.E_U], state.eout[:, L.E_V], state.eout[:, L.E_PSI])))
+
+
+def _carcass_series(scenario: Scenario, u, v, psi) -> dict[str, NDArray[np.float64]]:
+    """The carcass deflections of an elastic carcass (none for a rigid one)."""
+    if scenario.carcass.model == "rigid":
+        return {}
+    return {"carcass_u": np.array(u), "carcass_v": np.array(v), "carcass_psi": np.array(psi)}
 
 
 class _PointFailure(Exception):
@@ -351,11 +368,21 @@ def run_kernel(state: _State, setup: _Setup, drive: NDArray[np.float64]) -> NDAr
     """Advance ``state`` by ``len(drive)`` steps; per-step totals (n_steps, N_OUT)."""
     n_steps = drive.shape[0]
     g = setup.grid
-    row_out = np.empty((n_steps, g.n_y, L.N_OUT))
     out = np.empty((n_steps, L.N_OUT))
-    tk.advance_rigid(state.ex, state.ey, state.sliding, state.phase, g.x, g.y, setup.qz,
-                     g.entry, g.entry_frac, setup.params, setup.friction,
-                     np.ascontiguousarray(drive), row_out, out)
+    drive = np.ascontiguousarray(drive)
+    if setup.carcass is None:
+        row_out = np.empty((n_steps, g.n_y, L.N_OUT))
+        tk.advance_rigid(state.ex, state.ey, state.sliding, state.phase, g.x, g.y, setup.qz,
+                         g.entry, g.entry_frac, setup.params, setup.friction, drive, row_out,
+                         out)
+    else:
+        eout = np.empty((n_steps, L.N_EOUT))
+        tk.advance_elastic(state.ex, state.ey, state.sliding, state.phase, g.x, g.y, setup.qz,
+                           g.entry, g.entry_frac, g.row_half_length, setup.params,
+                           setup.friction, setup.carcass, state.carcass, drive,
+                           np.zeros((g.n_y, g.n_x, 4)), np.zeros((g.n_y, g.n_x)),
+                           np.zeros((g.n_y, 12)), np.zeros((g.n_x, 8)), out, eout)
+        state.eout = eout
     state.phase = (state.phase + n_steps) % state.n_x
     return out
 
@@ -483,14 +510,17 @@ class _FieldStore:
         return ContactFields(x=self.x[:n], y=self.y[:n], stick=self.stick[:n], **a)
 
 
-def _call_kernel_tiny() -> None:
+def _call_kernel_tiny(elastic: bool = False) -> None:
     """One step on a 1 x 2 grid: triggers compilation (or the cache load)."""
-    ex, ey = np.zeros((1, 2)), np.zeros((1, 2))
-    sliding = np.zeros((1, 2), dtype=np.uint8)
+    grid = BristleGrid(a=1.0, b=1.0, x=np.array([-0.5, 0.5]), y=np.zeros(1),
+                       row_half_length=np.ones(1), shape=np.ones((1, 2)),
+                       entry=np.array([1], dtype=np.int64), entry_frac=np.array([0.5]))
     params = np.zeros(L.N_PARAMS)
     params[[L.P_KX, L.P_KY, L.P_DX, L.P_DA, L.P_MU_STICK, L.P_MU_RESTICK]] = 1.0
-    drive = np.array([[0.0, -0.1, 0.0, 1.0, 1.0]])
-    tk.advance_rigid(ex, ey, sliding, 0, np.array([-0.5, 0.5]), np.zeros(1), np.ones((1, 2)),
-                     np.array([1], dtype=np.int64), np.array([0.5]), params,
-                     np.array([0.0, 1.0]), drive, np.empty((1, 1, L.N_OUT)),
-                     np.empty((1, L.N_OUT)))
+    carcass = None
+    if elastic:
+        carcass = np.zeros(L.N_CARCASS)
+        carcass[[L.C_KY, L.C_TENSION, L.C_FOUNDATION, L.C_TOL, L.C_MAX_ITER]] = 1.0
+    setup = _Setup(grid=grid, qz=np.ones((1, 2)), params=params,
+                   friction=np.array([0.0, 1.0]), mu0=1.0, fz=1.0, carcass=carcass)
+    run_kernel(_State(1, 2), setup, np.array([[0.0, -0.1, 0.0, 1.0, 1.0]]))

@@ -1,0 +1,299 @@
+"""Measured force curves in: a CSV file with units in its header plus a sidecar TOML.
+
+The CSV file holds one pure-slip sweep, one row per point, the header naming each
+column's quantity and unit (``#`` lines are comments)::
+
+    # LAT100, compound A, 65 N, 3.7 km/h
+    slip_angle [deg], Fy [N], Mz [N*m]
+    0.0, 0.12, -0.001
+    0.5, 1.93, -0.012
+    ...
+
+Columns (names are case-sensitive, as in treadsim's results files):
+
+========================  ======================================  =========
+column                    meaning                                 required
+========================  ======================================  =========
+``slip_angle [angle]``    slip angle alpha (any angle unit)       one of the two
+``slip_ratio [-]``        slip ratio kappa (``[-]``, ``[1]``,     one of the two
+                          ``[%]`` or no unit)
+``Fy [force]``            side force, with ``slip_angle``         yes
+``Fx [force]``            longitudinal force, with ``slip_ratio`` yes
+``Mz [torque]``           aligning moment                         no
+``Fz [force]``            vertical load per point                 no
+========================  ======================================  =========
+
+Metadata come from a sidecar TOML file, ``<stem>.toml`` next to the CSV file (or
+``<name>.toml``, or a path passed explicitly)::
+
+    compound = "A"
+    load = "65 N"            # vertical load of the sweep, with a unit
+    speed = "3.7 km/h"       # travel (LAT100: disk surface) speed, with a unit
+    machine = "LAT100"       # free text: the machine the curve was measured on
+    test = "alpha-sweep"     # optional: "alpha-sweep" or "kappa-sweep", must match the slip column
+    notes = "..."            # optional free text
+    [extra]                  # optional free-form table, kept as read (e.g. true parameters)
+
+Every mistake is reported as one :class:`~treadsim.errors.ScenarioError` line naming the
+file and the key or column. Values are SI inside: slip angle in rad, slip ratio as a
+plain number, forces in N, moments in N m, speed in m/s.
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import re
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import units as u
+from ..errors import ScenarioError, did_you_mean
+from ..tables import read_table
+
+__all__ = ["MeasuredCurve", "SlipKind", "read_curve", "sidecar_path", "MIN_POINTS"]
+
+log = logging.getLogger(__name__)
+
+SlipKind = Literal["slip_angle", "slip_ratio"]
+FloatArray = NDArray[np.float64]
+
+#: fewest points a curve may have (a stiffness fit needs 4 near zero, a Magic Formula 7)
+MIN_POINTS = 5
+
+_FORCE_OF: dict[str, str] = {"slip_angle": "Fy", "slip_ratio": "Fx"}
+_TEST_OF: dict[str, str] = {"slip_angle": "alpha-sweep", "slip_ratio": "kappa-sweep"}
+_TORQUE = u.Dimension("a moment", "N*m", "0.1 N*m")
+_RATIO_SCALE = {"": 1.0, "-": 1.0, "1": 1.0, "%": 0.01}
+_REQUIRED_KEYS = ("compound", "load", "speed", "machine")
+_OPTIONAL_KEYS = ("test", "notes", "extra")
+_COLUMN = re.compile(r"^\s*([^\[\]]+?)\s*(?:\[\s*([^\]]*)\s*\])?\s*$")
+
+
+@dataclass(frozen=True)
+class MeasuredCurve:
+    """One measured pure-slip sweep, in SI units, sorted by increasing slip.
+
+    Attributes:
+        slip: slip values, shape (n,): slip angle [rad] or slip ratio [-], strictly
+            increasing (a file written in decreasing order is reversed on reading).
+        slip_kind: ``"slip_angle"`` (then ``force`` is F_y) or ``"slip_ratio"`` (F_x).
+        force: F_y or F_x [N], shape (n,).
+        moment: aligning moment M_z [N m], shape (n,), or None if the file has none.
+        fz: vertical load per point [N], shape (n,), or None if the file has none.
+        compound: compound name.
+        load: vertical load of the sweep [N] (sidecar ``load``).
+        speed: travel speed [m/s] (sidecar ``speed``).
+        machine: the machine, as written in the sidecar (e.g. ``"LAT100"``).
+        test: ``"alpha-sweep"`` or ``"kappa-sweep"``.
+        source: the CSV file.
+        sidecar: the metadata file.
+        notes: free text from the sidecar (``""`` if none).
+        extra: the sidecar's ``[extra]`` table, read-only (empty if none).
+    """
+
+    slip: FloatArray
+    slip_kind: SlipKind
+    force: FloatArray
+    moment: FloatArray | None
+    fz: FloatArray | None
+    compound: str
+    load: float
+    speed: float
+    machine: str
+    test: str
+    source: Path
+    sidecar: Path
+    notes: str = ""
+    extra: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+
+    @property
+    def force_name(self) -> str:
+        """``"Fy"`` for a slip-angle sweep, ``"Fx"`` for a slip-ratio sweep."""
+        return _FORCE_OF[self.slip_kind]
+
+    def __len__(self) -> int:
+        return int(self.slip.size)
+
+
+def sidecar_path(csv_path: str | Path) -> Path:
+    """The metadata file of ``csv_path``: ``<stem>.toml`` if it exists, else ``<name>.toml``.
+
+    Returns the ``<stem>.toml`` path when neither exists (for the error message).
+    """
+    p = Path(csv_path)
+    stem, name = p.with_suffix(".toml"), p.with_name(p.name + ".toml")
+    return name if (not stem.exists() and name.exists()) else stem
+
+
+def read_curve(path: str | Path, sidecar: str | Path | None = None) -> MeasuredCurve:
+    """Read a measured sweep from a CSV file and its sidecar TOML (see the module docstring).
+
+    Args:
+        path: the CSV file.
+        sidecar: the metadata TOML; default :func:`sidecar_path` of ``path``.
+
+    Returns:
+        The curve in SI units, sorted by increasing slip.
+
+    Raises:
+        ScenarioError: one line naming file and key/column: missing file, column or key,
+            unknown unit or key, a non-numeric or NaN cell, non-monotone slip, fewer than
+            :data:`MIN_POINTS` points, a ``test`` that contradicts the slip column.
+    """
+    path = Path(path)
+    meta_path = Path(sidecar) if sidecar is not None else sidecar_path(path)
+    meta = _read_sidecar(meta_path)
+
+    header = _header(path)
+    slip_kinds = [k for k in ("slip_angle", "slip_ratio") if k in header]
+    if len(slip_kinds) != 1:
+        found = ", ".join(repr(c) for c in header) or "none"
+        what = "both" if slip_kinds else "neither"
+        raise ScenarioError(f"needs exactly one slip column, 'slip_angle [deg]' or "
+                            f"'slip_ratio [-]' (has {what}; header: {found})", file=str(path))
+    kind: SlipKind = slip_kinds[0]  # type: ignore[assignment]
+    force_name = _FORCE_OF[kind]
+    test = meta.get("test", _TEST_OF[kind])
+    if test != _TEST_OF[kind]:
+        raise ScenarioError(f"is {test!r} but {path} has a {kind} column (expected "
+                            f"{_TEST_OF[kind]!r})", file=str(meta_path), key="test",
+                            line=_line_of(meta_path, "test"))
+
+    columns: dict[str, u.Dimension | None] = {
+        kind: u.ANGLE if kind == "slip_angle" else None, force_name: u.FORCE}
+    if "Mz" in header:
+        columns["Mz"] = _TORQUE
+    if "Fz" in header:
+        columns["Fz"] = u.FORCE
+    data = read_table(path, columns, key=None)
+
+    slip = data[kind]
+    if kind == "slip_ratio":
+        unit = header[kind]
+        if unit not in _RATIO_SCALE:
+            raise ScenarioError(f"column 'slip_ratio' unit [{unit}] is not a slip-ratio unit "
+                                "(use [-], [1] or [%])", file=str(path))
+        slip = slip * _RATIO_SCALE[unit]
+    if slip.size < MIN_POINTS:
+        raise ScenarioError(f"has {slip.size} data row(s); a curve needs at least "
+                            f"{MIN_POINTS}", file=str(path))
+    steps = np.diff(slip)
+    if not (np.all(steps > 0) or np.all(steps < 0)):
+        sign0 = np.sign(steps[0])
+        k = 0 if sign0 == 0 else int(np.nonzero(np.sign(steps) != sign0)[0][0])
+        raise ScenarioError(f"column {kind!r} must be strictly monotone (increasing or "
+                            f"decreasing); it is not between data points {k + 1} and "
+                            f"{k + 2} ({slip[k]:.6g} then {slip[k + 1]:.6g} "
+                            f"{'rad' if kind == 'slip_angle' else ''})".replace(" )", ")"),
+                            file=str(path))
+    order = np.argsort(slip)
+    moment = data["Mz"][order] if "Mz" in data else None
+    fz = data["Fz"][order] if "Fz" in data else None
+    if fz is not None and abs(float(np.mean(fz)) - meta["load"]) > 0.05 * meta["load"]:
+        log.warning("%s: mean Fz %.4g N differs from the sidecar load %.4g N by more than 5 %%",
+                    path, float(np.mean(fz)), meta["load"])
+    return MeasuredCurve(
+        slip=_frozen(slip[order]), slip_kind=kind, force=_frozen(data[force_name][order]),
+        moment=None if moment is None else _frozen(moment),
+        fz=None if fz is None else _frozen(fz), compound=meta["compound"],
+        load=meta["load"], speed=meta["speed"], machine=meta["machine"], test=test,
+        source=path, sidecar=meta_path, notes=meta.get("notes", ""),
+        extra=MappingProxyType(dict(meta.get("extra", {}))))
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _frozen(a: FloatArray) -> FloatArray:
+    out = np.array(a, dtype=np.float64)
+    out.flags.writeable = False
+    return out
+
+
+def _header(path: Path) -> dict[str, str]:
+    """Column name -> unit text of the first non-comment line (``{}`` if unreadable)."""
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            for row in csv.reader(fh):
+                if row and not row[0].lstrip().startswith("#"):
+                    out = {}
+                    for cell in row:
+                        m = _COLUMN.match(cell)
+                        if m:
+                            out[m.group(1)] = (m.group(2) or "").strip()
+                    return out
+    except FileNotFoundError:
+        raise ScenarioError(f"file not found: {path}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"cannot read {path} ({exc})") from None
+    return {}
+
+
+def _line_of(path: Path, key: str) -> int | None:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError:
+        return None
+    pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if pattern.match(line):
+            return lineno
+    return None
+
+
+def _read_sidecar(path: Path) -> dict[str, Any]:
+    """Validated metadata: compound, machine (str), load [N], speed [m/s], optional rest."""
+    where = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError("metadata file not found (it names compound, load, speed, "
+                            "machine)", file=where) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"cannot read the metadata file ({exc})", file=where) from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        m = re.search(r"\(at line (\d+), column \d+\)", str(exc))
+        raise ScenarioError(f"is not valid TOML: {exc}", file=where,
+                            line=int(m.group(1)) if m else None) from None
+
+    def err(key: str, message: str) -> ScenarioError:
+        return ScenarioError(message, file=where, key=key, line=_line_of(path, key))
+
+    known = _REQUIRED_KEYS + _OPTIONAL_KEYS
+    for key in raw:
+        if key not in known:
+            raise err(key, "is not a metadata key" + did_you_mean(key, known)
+                      + f" (known: {', '.join(known)})")
+    for key in _REQUIRED_KEYS:
+        if key not in raw:
+            raise ScenarioError("is required but missing", file=where, key=key)
+    meta: dict[str, Any] = {}
+    for key in ("compound", "machine", "test", "notes"):
+        if key in raw:
+            value = raw[key]
+            if not isinstance(value, str) or (key != "notes" and not value.strip()):
+                raise err(key, f"must be a non-empty string (got {value!r})")
+            meta[key] = value.strip() if key != "notes" else value
+    for key, dim in (("load", u.FORCE), ("speed", u.SPEED)):
+        try:
+            value = u.to_si(raw[key], dim)
+        except ValueError as exc:
+            raise err(key, str(exc)) from None
+        if not value > 0:
+            raise err(key, f"must be > 0 {dim.si_unit} (got {raw[key]!r})")
+        meta[key] = value
+    if "extra" in raw:
+        if not isinstance(raw["extra"], dict):
+            raise err("extra", f"must be a table (got {raw['extra']!r})")
+        meta["extra"] = raw["extra"]
+    return meta
