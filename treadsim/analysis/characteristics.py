@@ -102,6 +102,7 @@ class Characteristics:
         linear, transitional, frictional: the sections (None if the sweep ends first).
         branch: ``"positive"`` (s >= 0) or ``"negative"`` (s <= 0).
         linear_tolerance, departure, sliding_tolerance: the tolerances used [-].
+        stiffness_fit: ``"line"`` or ``"curved"``, the zero-slip fit used.
     """
 
     stiffness: float
@@ -123,6 +124,7 @@ class Characteristics:
     linear_tolerance: float
     departure: float
     sliding_tolerance: float
+    stiffness_fit: str = "line"
 
     @property
     def sections(self) -> tuple[Section, ...]:
@@ -250,7 +252,7 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
         linear_end=sign * linear_end, final_force=sign * float(bf[-1]),
         linear=linear, transitional=transitional, frictional=frictional, branch=branch,
         linear_tolerance=linear_tolerance, departure=departure,
-        sliding_tolerance=sliding_tolerance)
+        sliding_tolerance=sliding_tolerance, stiffness_fit=stiffness_fit)
 
 
 # --------------------------------------------------------------------------- helpers

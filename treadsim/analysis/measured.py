@@ -149,10 +149,9 @@ def read_curve(path: str | Path, sidecar: str | Path | None = None) -> MeasuredC
             :data:`MIN_POINTS` points, a ``test`` that contradicts the slip column.
     """
     path = Path(path)
+    header = _header(path)
     meta_path = Path(sidecar) if sidecar is not None else sidecar_path(path)
     meta = _read_sidecar(meta_path)
-
-    header = _header(path)
     slip_kinds = [k for k in ("slip_angle", "slip_ratio") if k in header]
     if len(slip_kinds) != 1:
         found = ", ".join(repr(c) for c in header) or "none"

@@ -1,0 +1,228 @@
+"""Characteristic values of force curves against closed-form brush values and hand results.
+
+Compound A (seed Table 2): k_b = 7.6e6 N/m^2, a = 3.7e-3 m, mu = 1.2, F_z = 65 N.
+By hand: C = 2 k_b a^2 = 208.088 N/rad, mu F_z = 78 N, theta = C / (3 mu F_z) = 0.889265,
+alpha_sliding = atan(1/theta) = 48.3544 deg.
+
+The brush force before full sliding is the cubic F = C s - C theta s|s| + C theta^2 s^3/3
+in the theoretical slip s. A least-squares line through evenly spaced points 0, h, .., w
+(n points, midpoint m = w/2, deviations d from m) has, for the monomials (by hand):
+  s^2: slope 2m = w,  intercept mean(s^2) - w m = var(d) - m^2 = -w^2 (n-2) / (6 (n-1))
+  s^3: slope 3 m^2 + E[d^4]/E[d^2] = 3 m^2 + h^2 (3n^2 - 7)/20,
+       intercept mean(s^3) - slope m = m^3 + 3 m var(d) - slope m,
+with var(d) = h^2 (n^2 - 1)/12 and E[d^4] = h^4 (n^2 - 1)(3 n^2 - 7)/240. So the fitted
+slope is C (1 - theta w + theta^2 slope_3 / 3): low by u_w = theta w at most (the cubic
+only raises it). In the slip angle, s = tan(alpha) adds a positive cubic too, so
+C (1 - theta tan w) <= slope <= C there.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from treadsim import closed_form as cf
+from treadsim.analysis import characterize
+
+KB, A, MU, FZ = 7.6e6, 3.7e-3, 1.2, 65.0
+C_A = 2 * KB * A**2                       # 208.088 N/rad
+THETA = C_A / (3 * MU * FZ)               # 0.889265
+MUFZ = MU * FZ                            # 78 N
+
+
+def test_hand_values_of_compound_a():
+    assert C_A == pytest.approx(208.088, rel=1e-12)
+    assert THETA == pytest.approx(0.889265, rel=1e-6)
+    assert math.degrees(math.atan(1 / THETA)) == pytest.approx(48.3544, abs=1e-4)
+
+
+def _line_moments(n: int, w: float) -> tuple[float, float, float, float]:
+    """(slope, intercept) of the LSQ line through s^2 and s^3 on n even points 0..w (by hand)."""
+    h, m = w / (n - 1), w / 2
+    var = h**2 * (n**2 - 1) / 12
+    slope2, icpt2 = w, -w**2 * (n - 2) / (6 * (n - 1))
+    slope3 = 3 * m**2 + h**2 * (3 * n**2 - 7) / 20
+    icpt3 = m**3 + 3 * m * var - slope3 * m
+    return slope2, icpt2, slope3, icpt3
+
+
+def test_moments_by_hand_match_a_direct_fit():
+    # the hand formulas of the module docstring, checked once against numpy.polyfit
+    s = np.linspace(0.0, 0.3, 7)
+    slope2, icpt2, slope3, icpt3 = _line_moments(7, 0.3)
+    assert np.polyfit(s, s**2, 1) == pytest.approx([slope2, icpt2], rel=1e-12)
+    assert np.polyfit(s, s**3, 1) == pytest.approx([slope3, icpt3], rel=1e-12)
+
+
+def test_line_fit_in_theoretical_slip_is_the_projection_of_the_brush_cubic():
+    sigma = np.linspace(0.0, 1.5 / THETA, 1501)         # evenly spaced theoretical slip
+    f = cf.force(sigma, KB, A, MU, FZ)
+    ch = characterize(sigma, f)
+    n, w = ch.stiffness_points, ch.stiffness_window
+    assert sigma[n - 1] == w                             # the window is the first n points
+    slope2, icpt2, slope3, icpt3 = _line_moments(n, w)
+    expected_c = C_A * (1 - THETA * slope2 + THETA**2 / 3 * slope3)
+    expected_f0 = C_A * (-THETA * icpt2 + THETA**2 / 3 * icpt3)
+    assert ch.stiffness == pytest.approx(expected_c, rel=1e-9)
+    assert ch.offset == pytest.approx(expected_f0, rel=1e-6, abs=1e-12 * MUFZ)
+    # and the error is within the bound u_w = theta w of the docstring
+    assert C_A * (1 - THETA * w) <= ch.stiffness <= C_A
+
+
+def test_cornering_stiffness_of_a_lat100_alpha_sweep():
+    # one-sided sweep in slip angle, 0.1 deg steps: C (1 - theta tan w) <= C_fit <= C
+    alpha = np.radians(np.linspace(0.0, 60.0, 601))
+    ch = characterize(alpha, cf.lateral_force(alpha, KB, A, MU, FZ))
+    u_w = THETA * math.tan(ch.stiffness_window)
+    assert ch.stiffness_within_tolerance
+    assert C_A * (1 - u_w) <= ch.stiffness <= C_A
+    assert u_w < 0.02                                    # so C is known to 2 %
+    # offset of a one-sided window: 0 <= F_0 <= C theta sigma_w^2 / 6 (= u_w^2/2 of mu F_z)
+    assert 0.0 < ch.offset <= C_A * THETA * math.tan(ch.stiffness_window) ** 2 / 6
+
+
+def test_shifted_curve_returns_the_imposed_offset():
+    alpha = np.radians(np.linspace(0.0, 60.0, 601))
+    f = cf.lateral_force(alpha, KB, A, MU, FZ)
+    plain, shifted = characterize(alpha, f), characterize(alpha, f + 2.5)
+    assert shifted.stiffness == pytest.approx(plain.stiffness, rel=1e-12)
+    assert shifted.stiffness_window == plain.stiffness_window
+    bound = C_A * THETA * math.tan(shifted.stiffness_window) ** 2 / 6
+    assert 0.0 < shifted.offset - 2.5 <= bound
+    assert shifted.peak_force == pytest.approx(MUFZ + 2.5, rel=1e-14)
+
+
+def test_peak_and_sliding_of_a_lat100_alpha_sweep():
+    step = math.radians(0.1)
+    alpha = np.radians(np.linspace(0.0, 60.0, 601))
+    tol = 0.01
+    ch = characterize(alpha, cf.lateral_force(alpha, KB, A, MU, FZ), sliding_tolerance=tol)
+    alpha_s = math.atan(1 / THETA)                       # 48.3544 deg
+    assert ch.peak_force == pytest.approx(MUFZ, rel=1e-14)
+    assert alpha_s <= ch.peak_slip < alpha_s + step      # first sample on the plateau
+    # the band F >= (1 - tol) mu F_z is entered where lambda^3 = tol:
+    # u = 1 - 0.01^(1/3) = 0.784557, alpha = atan(u / theta) = 41.4204 deg
+    alpha_band = math.atan((1 - tol ** (1 / 3)) / THETA)
+    assert math.degrees(alpha_band) == pytest.approx(41.4204, abs=1e-4)
+    # linear interpolation between samples: error ~ h^2 F''/(8 F') ~ 6e-6 rad = 0.003 h
+    assert ch.sliding_slip == pytest.approx(alpha_band, abs=0.01 * step)
+    assert ch.final_force == pytest.approx(MUFZ, rel=1e-14)
+
+
+def test_linear_section_ends_where_the_force_departs_from_the_line():
+    step = math.radians(0.1)
+    alpha = np.radians(np.linspace(0.0, 60.0, 601))
+    ch = characterize(alpha, cf.lateral_force(alpha, KB, A, MU, FZ), departure=0.05)
+
+    def departure(x):
+        line = ch.offset + ch.stiffness * x
+        return (line - cf.lateral_force(x, KB, A, MU, FZ)) / (ch.stiffness * x) - 0.05
+
+    root = brentq(departure, math.radians(1), math.radians(20), xtol=1e-15)
+    assert ch.linear_end == pytest.approx(root, abs=1e-3 * step)
+    # (with the exact C and sigma = alpha this would be u - u^2/3 = 0.05, u = 0.05086;
+    # here the line is the fitted one, in alpha, so the root lies higher, at u = 0.0659)
+    assert [s.name for s in ch.sections] == ["linear", "transitional", "frictional"]
+    assert ch.linear.start == 0.0 and ch.linear.end == ch.linear_end
+    assert ch.transitional.start == ch.linear_end and ch.transitional.end == ch.sliding_slip
+    assert ch.frictional.start == ch.sliding_slip
+    assert ch.frictional.end == pytest.approx(math.radians(60), rel=1e-15)
+
+
+def test_symmetric_tire_sweep_has_zero_offset_and_both_branches():
+    # passenger tire: k_b 9 N/mm^2, a 70 mm, mu 1, 4 kN: C = 88200 N/rad, theta = 7.35
+    kb, a, mu, fz = 9e6, 0.07, 1.0, 4000.0
+    c, theta = 2 * kb * a**2, 2 * kb * a**2 / (3 * mu * fz)
+    assert (c, theta) == pytest.approx((88200.0, 7.35), rel=1e-12)
+    step = math.radians(0.02)
+    alpha = np.radians(np.linspace(-15.0, 15.0, 1501))
+    f = cf.lateral_force(alpha, kb, a, mu, fz)
+    pos = characterize(alpha, f)
+    assert pos.branch == "positive"
+    assert abs(pos.offset) <= 1e-9 * mu * fz             # odd curve, symmetric window
+    assert c * (1 - theta * math.tan(pos.stiffness_window)) <= pos.stiffness <= c
+    assert pos.stiffness_points % 2 == 1                 # symmetric: -k..k
+    neg = characterize(alpha, f, branch="negative")
+    alpha_s = math.atan(1 / theta)                       # atan(0.136054) = 7.7478 deg
+    assert math.degrees(alpha_s) == pytest.approx(7.7478, abs=1e-4)
+    assert pos.peak_force == pytest.approx(mu * fz, rel=1e-14)
+    assert alpha_s <= pos.peak_slip < alpha_s + step
+    assert neg.peak_force == pytest.approx(-mu * fz, rel=1e-14)
+    assert -alpha_s - step < neg.peak_slip <= -alpha_s
+    assert neg.sliding_slip == pytest.approx(-pos.sliding_slip, abs=1e-12)
+    assert neg.frictional.end == pytest.approx(math.radians(-15), rel=1e-15)
+
+
+def test_driving_slip_ratio_sweep_bound():
+    # sigma = kappa/(1+kappa) = kappa - kappa^2 + ..: F = C (kappa - (1+theta) kappa^2 + ..)
+    # with a positive cubic, so C (1 - (1+theta) w) <= C_fit <= C
+    kb, a, mu, fz = 9e6, 0.07, 1.0, 4000.0
+    c, theta = 2 * kb * a**2, 2 * kb * a**2 / (3 * mu * fz)
+    kappa = np.linspace(0.0, 0.3, 601)
+    ch = characterize(kappa, cf.longitudinal_force(kappa, kb, a, mu, fz))
+    assert c * (1 - (1 + theta) * ch.stiffness_window) <= ch.stiffness <= c
+    kappa_s = cf.sliding_slip_ratio(kb, a, mu, fz)       # s/(1-s), s = 1/theta: 0.157407
+    assert float(kappa_s) == pytest.approx((1 / 7.35) / (1 - 1 / 7.35), rel=1e-12)
+    assert kappa_s <= ch.peak_slip < kappa_s + 0.0005
+
+
+def test_curved_fit_removes_the_second_order_bias():
+    # with c2 s|s| in the fit, only the cubic C theta^2 s^3/3 is left: the slope is
+    # C (1 + theta^2/3 k3), k3 = slope coefficient of s^3 projected on {1, s, s^2}
+    sigma = np.linspace(0.0, 1.5 / THETA, 1501)
+    ch = characterize(sigma, cf.force(sigma, KB, A, MU, FZ), stiffness_fit="curved")
+    n, w = ch.stiffness_points, ch.stiffness_window
+    t = np.linspace(0.0, w, n)
+    k3 = np.linalg.lstsq(np.column_stack([np.ones(n), t, t**2]), t**3, rcond=None)[0][1]
+    assert k3 == pytest.approx(-0.6 * w**2, rel=0.05)    # continuous value: -0.6 w^2
+    assert ch.stiffness == pytest.approx(C_A * (1 + THETA**2 / 3 * k3), rel=1e-9)
+
+
+def test_straight_line_and_elastic_plastic_curves():
+    s = np.linspace(0.0, 0.5, 51)
+    ch = characterize(s, 3.0 + 100.0 * s)
+    assert ch.stiffness == pytest.approx(100.0, rel=1e-12)
+    assert ch.offset == pytest.approx(3.0, rel=1e-12)
+    # window capped at half the force rise: |F - F(0)| <= 25 N, i.e. s <= 0.25
+    assert ch.stiffness_window == pytest.approx(0.25, rel=1e-12)
+    assert ch.stiffness_points == 26
+    assert ch.linear_end == 0.5 and ch.sliding_slip is None
+    assert ch.transitional is None and ch.frictional is None
+
+    # F = min(100 s, 30): sliding band 29.7 N entered at s = 0.297 exactly (linear
+    # between samples); departure 5 % at 0.3/0.95 = 0.3158 > 0.297, so there is no
+    # transition: the linear section ends where full sliding starts
+    ch = characterize(s, np.minimum(100.0 * s, 30.0))
+    assert ch.stiffness == pytest.approx(100.0, rel=1e-12)
+    assert ch.peak_slip == pytest.approx(0.30, abs=1e-15)
+    assert ch.sliding_slip == pytest.approx(0.297, rel=1e-12)
+    assert ch.linear_end == ch.sliding_slip
+    assert ch.transitional is None
+    assert (ch.frictional.start, ch.frictional.end) == (ch.sliding_slip, 0.5)
+
+
+def test_a_falling_force_is_characterised_with_its_sign():
+    alpha = np.radians(np.linspace(0.0, 60.0, 601))
+    f = cf.lateral_force(alpha, KB, A, MU, FZ)
+    up, down = characterize(alpha, f), characterize(alpha, -f)
+    assert down.stiffness == pytest.approx(-up.stiffness, rel=1e-12)
+    assert down.peak_force == pytest.approx(-MUFZ, rel=1e-14)
+    assert down.sliding_slip == up.sliding_slip
+
+
+def test_decreasing_input_order_gives_the_same_result():
+    alpha = np.radians(np.linspace(0.0, 60.0, 601))
+    f = cf.lateral_force(alpha, KB, A, MU, FZ)
+    assert characterize(alpha[::-1], f[::-1]) == characterize(alpha, f)
+
+
+@pytest.mark.parametrize("slip, force, message", [
+    ([0, 1, 2, 3], [0, 1, 2], "1-D of equal length"),
+    ([0, 1, 1, 3, 4], [0, 1, 2, 3, 4], "strictly monotone"),
+    ([0, 1, 2], [0, 1, 2], "at least 4 points"),
+    ([0, 1, 2, 3, np.nan], [0, 1, 2, 3, 4], "finite"),
+])
+def test_bad_input(slip, force, message):
+    with pytest.raises(ValueError, match=message):
+        characterize(slip, force)

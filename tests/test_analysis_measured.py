@@ -1,0 +1,138 @@
+"""Reading measured curves: units to SI, sidecar metadata, and one-line errors."""
+
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from treadsim.analysis import read_curve, sidecar_path
+from treadsim.errors import ScenarioError
+
+META = 'compound = "A"\nload = "65 N"\nspeed = "3.7 km/h"\nmachine = "LAT100"\n'
+ROWS = ["0, 0.1, -0.001", "1, 3.6, -0.01", "2, 7.1, -0.02", "3, 10.4, -0.03",
+        "4, 13.5, -0.035", "5, 16.2, -0.04"]
+
+
+def write(tmp_path: Path, header: str, rows=ROWS, meta: str | None = META,
+          name: str = "curve") -> Path:
+    path = tmp_path / f"{name}.csv"
+    path.write_text("# a comment line\n" + header + "\n" + "\n".join(rows) + "\n")
+    if meta is not None:
+        (tmp_path / f"{name}.toml").write_text(meta)
+    return path
+
+
+def test_reads_a_slip_angle_sweep_in_si(tmp_path):
+    curve = read_curve(write(tmp_path, "slip_angle [deg], Fy [N], Mz [N*m]"))
+    assert curve.slip_kind == "slip_angle" and curve.test == "alpha-sweep"
+    assert curve.force_name == "Fy" and len(curve) == 6
+    assert curve.slip == pytest.approx([k * math.pi / 180 for k in range(6)], rel=1e-15)
+    assert curve.force == pytest.approx([0.1, 3.6, 7.1, 10.4, 13.5, 16.2], rel=1e-15)
+    assert curve.moment == pytest.approx([-0.001, -0.01, -0.02, -0.03, -0.035, -0.04])
+    assert curve.fz is None
+    assert (curve.compound, curve.machine) == ("A", "LAT100")
+    assert curve.load == 65.0
+    assert curve.speed == pytest.approx(3.7 / 3.6, rel=1e-15)     # 1.027778 m/s
+    assert curve.sidecar == tmp_path / "curve.toml"
+    assert curve.notes == "" and dict(curve.extra) == {}
+    with pytest.raises(ValueError):
+        curve.slip[0] = 1.0                                         # read-only arrays
+
+
+def test_units_are_converted(tmp_path):
+    rows = ["-2, -0.8, 4000", "-1, -0.4, 4010", "0, 0.0, 3990", "1, 0.41, 4000",
+            "2, 0.79, 4005"]
+    curve = read_curve(write(tmp_path, "slip_ratio [%], Fx [kN], Fz [N]", rows,
+                             META.replace("65 N", "4 kN")))
+    assert curve.slip_kind == "slip_ratio" and curve.test == "kappa-sweep"
+    assert curve.slip == pytest.approx([-0.02, -0.01, 0.0, 0.01, 0.02], rel=1e-15)
+    assert curve.force == pytest.approx([-800.0, -400.0, 0.0, 410.0, 790.0], rel=1e-15)
+    assert curve.fz == pytest.approx([4000, 4010, 3990, 4000, 4005])
+    assert curve.load == 4000.0 and curve.moment is None
+    curve = read_curve(write(tmp_path, "slip_angle [rad], Fy [lbf]", [r.rsplit(",", 1)[0]
+                                                                       for r in ROWS]))
+    assert curve.slip == pytest.approx([0, 1, 2, 3, 4, 5])
+    assert curve.force[1] == pytest.approx(3.6 * 4.4482216152605, rel=1e-12)
+
+
+def test_decreasing_sweep_is_reversed(tmp_path):
+    curve = read_curve(write(tmp_path, "slip_angle [deg], Fy [N], Mz [N*m]", ROWS[::-1]))
+    assert np.all(np.diff(curve.slip) > 0)
+    assert curve.force[0] == 0.1 and curve.moment[-1] == -0.04
+
+
+def test_sidecar_lookup_and_explicit_path(tmp_path):
+    path = write(tmp_path, "slip_angle [deg], Fy [N]", [r.rsplit(",", 1)[0] for r in ROWS],
+                 meta=None)
+    assert sidecar_path(path) == tmp_path / "curve.toml"            # for the message
+    (tmp_path / "curve.csv.toml").write_text(META)                   # <name>.toml fallback
+    assert sidecar_path(path) == tmp_path / "curve.csv.toml"
+    assert read_curve(path).compound == "A"
+    other = tmp_path / "meta" / "other.toml"
+    other.parent.mkdir()
+    other.write_text(META.replace('"A"', '"E"') + 'notes = "rig 2"\n[extra]\nkb = "4.5 N/mm^2"\n')
+    curve = read_curve(path, sidecar=other)
+    assert (curve.compound, curve.notes, curve.extra["kb"]) == ("E", "rig 2", "4.5 N/mm^2")
+
+
+def test_load_column_far_from_the_sidecar_load_warns(tmp_path, caplog):
+    rows = [r + ", 90" for r in ROWS]
+    with caplog.at_level(logging.WARNING):
+        read_curve(write(tmp_path, "slip_angle [deg], Fy [N], Mz [N*m], Fz [N]", rows))
+    assert "mean Fz 90 N differs from the sidecar load 65 N" in caplog.text
+
+
+F = "slip_angle [deg], Fy [N], Mz [N*m]"
+
+
+@pytest.mark.parametrize("header, rows, meta, message", [
+    ("slip_angle [deg], Fx [N]", ROWS, META, "has no column 'Fy'"),
+    ("alpha [deg], Fy [N]", ROWS, META,
+     "needs exactly one slip column, 'slip_angle [deg]' or 'slip_ratio [-]' (has neither"),
+    ("slip_angle [deg], slip_ratio [-], Fy [N]", ROWS, META, "(has both"),
+    ("slip_angle [blah], Fy [N], Mz [N*m]", ROWS, META, "column 'slip_angle' unit [blah]"),
+    ("slip_angle [deg], Fy [kg], Mz [N*m]", ROWS, META, "column 'Fy' unit [kg]"),
+    ("slip_angle, Fy [N], Mz [N*m]", ROWS, META, "column 'slip_angle' needs a unit"),
+    ("slip_ratio [deg], Fx [N]", ROWS, META, "unit [deg] is not a slip-ratio unit"),
+    (F, ROWS[:2] + ["2, nan, 0"] + ROWS[3:], META, "row 4, column 'Fy' is not finite"),
+    (F, ROWS[:2] + ["2, , 0"] + ROWS[3:], META, "row 4, column 'Fy' is not a number"),
+    (F, ROWS[:4], META, "has 4 data row(s); a curve needs at least 5"),
+    (F, ROWS[:3] + ["1.5, 8, 0"] + ROWS[4:], META,
+     "column 'slip_angle' must be strictly monotone (increasing or decreasing); it is "
+     "not between data points 3 and 4"),
+    (F, ROWS[:3] + ["2, 8, 0"] + ROWS[4:], META, "not between data points 3 and 4"),
+])
+def test_bad_csv(tmp_path, header, rows, meta, message):
+    with pytest.raises(ScenarioError) as err:
+        read_curve(write(tmp_path, header, rows, meta))
+    assert message in str(err.value)
+    assert str(tmp_path / "curve.csv") in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("meta, message", [
+    (None, "curve.toml: metadata file not found (it names compound, load, speed, machine)"),
+    (META.replace('speed = "3.7 km/h"\n', ""), "curve.toml: speed is required but missing"),
+    (META + 'compund = "B"\n',
+     "curve.toml:5: compund is not a metadata key; did you mean 'compound'?"),
+    (META.replace('"65 N"', '"65 kg"'), "curve.toml:2: load must be a force with a unit"),
+    (META.replace('"65 N"', "65"), "got the bare number 65"),
+    (META.replace('"65 N"', '"-65 N"'), "curve.toml:2: load must be > 0 N"),
+    (META.replace('"LAT100"', '""'), "curve.toml:4: machine must be a non-empty string"),
+    (META + 'test = "kappa-sweep"\n', "curve.toml:5: test is 'kappa-sweep' but"),
+    (META + "extra = 3\n", "curve.toml:5: extra must be a table"),
+    (META + "load = 3\n", "is not valid TOML"),
+])
+def test_bad_sidecar(tmp_path, meta, message):
+    with pytest.raises(ScenarioError) as err:
+        read_curve(write(tmp_path, F, ROWS, meta))
+    assert message in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_missing_csv(tmp_path):
+    (tmp_path / "nothing.toml").write_text(META)
+    with pytest.raises(ScenarioError, match="file not found: .*nothing.csv"):
+        read_curve(tmp_path / "nothing.csv")
