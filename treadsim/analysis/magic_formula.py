@@ -234,9 +234,10 @@ def fit_magic_formula(slip: ArrayLike, force: ArrayLike, *,
     cov[np.ix_(idx, idx)] = cov_inner
     for p in at_bound:
         cov[PARAMETERS.index(p), :] = cov[:, PARAMETERS.index(p)] = np.nan
-    sd = np.sqrt(np.where(np.isnan(np.diag(cov)), np.nan, np.clip(np.diag(cov), 0.0, None)))
+    sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))          # NaN stays NaN
     return MagicFormulaFit(
-        params=params, stderr=MagicFormula(*(float(v) for v in sd)), covariance=cov, residuals=resid,
+        params=params, stderr=MagicFormula(*(float(v) for v in sd)), covariance=cov,
+        residuals=resid,
         residual_rms=float(np.sqrt(np.mean(resid**2))), dof=dof,
         fixed=tuple(p for p in PARAMETERS if p in fixed), at_bound=at_bound,
         success=bool(best.success),
