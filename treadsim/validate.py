@@ -49,7 +49,7 @@ def case(name: str):
 
 def scenario_text(nx: int, tests: str, *, ny: int = 1, pressure: str = '"parabolic"',
                   friction: str = 'law = "coulomb"\nmu = 1.2', machine: str = 'kind = "flat"',
-                  tread_extra: str = "", solver: str = "bristle") -> str:
+                  tread_extra: str = "", solver: str = "bristle", carcass: str = "") -> str:
     """A compound-A scenario (k_b 7.6 N/mm^2, a 3.7 mm, b 9 mm) with the given tests."""
     return f"""
 [scenario]
@@ -67,6 +67,8 @@ kb = "7.6 N/mm^2"
 {tread_extra}
 [friction]
 {friction}
+[carcass]
+{carcass or 'model = "rigid"'}
 [machine]
 {machine}
 [grid]

@@ -402,8 +402,18 @@ def steady_state(state: _State, setup: _Setup, coeffs: SlipCoefficients, dt: flo
     scale = np.array([1.0, 1.0, 1.0 / g.a]) / (setup.mu0 * setup.fz)
     forces = [L.O_FX, L.O_FY, L.O_MZ]
     out = None
+    # rigid carcass: one step after a pass is a complete check; an elastic carcass has slow
+    # modes, so compare whole passes (a per-step change would understate what is left)
+    elastic = setup.carcass is not None
+    prev = None
     for p in range(1, max_passes + 1):
         out = run_kernel(state, setup, drive)
+        if elastic:
+            check, prev = out[-1], (out[-1] if prev is None else prev)
+            if p > 1 and np.all(np.abs(check[forces] - prev[forces]) * scale <= tolerance):
+                return _PointOut(check, p, True, kappa, coeffs)
+            prev = out[-1].copy()
+            continue
         check = run_kernel(state, setup, drive[:1])[-1]
         if np.all(np.abs(check[forces] - out[-1, forces]) * scale <= tolerance):
             return _PointOut(check, p, True, kappa, coeffs)
