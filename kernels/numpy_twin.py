@@ -126,7 +126,6 @@ def advance_rigid_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, par
                         drive, row_out, out):
     """Twin of :func:`treadsim_kernels.advance.advance_rigid`, same arguments."""
     n_y, n_x = ex.shape
-    kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
     dxc, da = params[P_DX], params[P_DA]
     cells = np.arange(n_x)
     is_entry = cells[None, :] == entry[:, None]
@@ -143,42 +142,19 @@ def advance_rigid_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, par
         eoy = np.where(is_entry, 0.0, ey[rows, k[None, :]])
         was_sliding = np.where(is_entry, False, sliding[rows, k[None, :]] == 1)
         h = h_frac * dt
-        vsx = c_x + spin * y[:, None]
+        vsx = np.broadcast_to(c_x + spin * y[:, None], q.shape)
         vsy = c_y - spin * xm
-        etx, ety = eox - vsx * h, eoy - vsy * h
-        esx, esy = kx * etx - cx * vsx, ky * ety - cy * vsy
-        e2 = esx * esx + esy * esy
-        bound = np.where(was_sliding, params[P_MU_RESTICK], params[P_MU_STICK]) * q
-        stick = e2 <= bound * bound
-        slide = active & ~stick
-        tx, ty = np.where(active, esx, 0.0), np.where(active, esy, 0.0)
-        new_ex, new_ey = np.where(active, etx, 0.0), np.where(active, ety, 0.0)
-        power = np.zeros_like(q)
-        if slide.any():
-            hs = h[slide]
-            dx_all, dy_all = kx * hs + cx, ky * hs + cy
-            v = np.empty(hs.shape)
-            mu = np.empty(hs.shape)
-            # the per-bristle D depends on h only at the entry cell: solve per distinct h
-            for hv in np.unique(hs):
-                sel = hs == hv
-                v[sel], mu[sel] = sliding_speed_numpy(
-                    esx[slide][sel], esy[slide][sel], kx * hv + cx, ky * hv + cy,
-                    q[slide][sel], friction)
-            m = mu * q[slide]
-            ax, ay = dx_all * v + m, dy_all * v + m
-            tx[slide] = m * esx[slide] / ax
-            ty[slide] = m * esy[slide] / ay
-            new_ex[slide] = etx[slide] - v * esx[slide] / ax * hs
-            new_ey[slide] = ety[slide] - v * esy[slide] / ay * hs
-            power[slide] = m * v
+        zero = np.zeros_like(q)
+        new_ex, new_ey, tx, ty, slide, power = update_bristles_numpy(
+            eox, eoy, was_sliding, vsx, vsy, zero, zero, h, q, active, params, friction)
+        stick = active & ~slide
         ex[rows, k[None, :]] = new_ex
         ey[rows, k[None, :]] = new_ey
         sliding[rows, k[None, :]] = slide.astype(np.uint8)
         row_out[n, :, O_FX] = tx.sum(axis=1) * da
         row_out[n, :, O_FY] = ty.sum(axis=1) * da
         row_out[n, :, O_MZ] = (x[None, :] * ty - y[:, None] * tx).sum(axis=1) * da
-        row_out[n, :, O_STICK_AREA] = (active & stick).sum(axis=1) * da
+        row_out[n, :, O_STICK_AREA] = stick.sum(axis=1) * da
         row_out[n, :, O_LOADED_AREA] = active.sum(axis=1) * da
         row_out[n, :, O_POWER] = power.sum(axis=1) * da
     for c in range(out.shape[1]):
@@ -186,3 +162,42 @@ def advance_rigid_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, par
         for j in range(n_y):
             total = total + row_out[:, j, c]
         out[:, c] = total
+
+
+def update_bristles_numpy(eox, eoy, was_sliding, vsx, vsy, ddx, ddy, h, q, active, params,
+                          friction):
+    """Twin of :func:`treadsim_kernels.contact.update_bristle` over arrays of bristles.
+
+    Returns ``(ex_new, ey_new, tau_x, tau_y, slides, power)``; zeros where not ``active``.
+    """
+    kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv_h = np.where(active, 1.0 / np.where(active, h, 1.0), 0.0)
+    etx, ety = eox - vsx * h - ddx, eoy - vsy * h - ddy
+    esx = kx * etx - cx * (vsx + ddx * inv_h)
+    esy = ky * ety - cy * (vsy + ddy * inv_h)
+    e2 = esx * esx + esy * esy
+    bound = np.where(was_sliding, params[P_MU_RESTICK], params[P_MU_STICK]) * q
+    slide = active & ~(e2 <= bound * bound)
+    tx, ty = np.where(active, esx, 0.0), np.where(active, esy, 0.0)
+    new_ex, new_ey = np.where(active, etx, 0.0), np.where(active, ety, 0.0)
+    power = np.zeros_like(q)
+    if slide.any():
+        hs = h[slide]
+        dx_all, dy_all = kx * hs + cx, ky * hs + cy
+        v = np.empty(hs.shape)
+        mu = np.empty(hs.shape)
+        # D = K h + C depends on h, which differs only at the entry cells: group by h
+        for hv in np.unique(hs):
+            sel = hs == hv
+            v[sel], mu[sel] = sliding_speed_numpy(
+                esx[slide][sel], esy[slide][sel], kx * hv + cx, ky * hv + cy,
+                q[slide][sel], friction)
+        m = mu * q[slide]
+        ax, ay = dx_all * v + m, dy_all * v + m
+        tx[slide] = m * esx[slide] / ax
+        ty[slide] = m * esy[slide] / ay
+        new_ex[slide] = etx[slide] - v * esx[slide] / ax * hs
+        new_ey[slide] = ety[slide] - v * esy[slide] / ay * hs
+        power[slide] = m * v
+    return new_ex, new_ey, tx, ty, slide, power
