@@ -205,7 +205,6 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     dxc = params[P_DX]
     kx, ky = params[P_KX], params[P_KY]
     cu, cv, cp = carcass[C_KX], carcass[C_KY], carcass[C_KPSI]
-    du, dv, dp = carcass[C_DX], carcass[C_DY], carcass[C_DPSI]
     tension, found = carcass[C_TENSION], carcass[C_FOUNDATION]
     use_u, use_v, use_p = cu > 0.0, cv > 0.0, cp > 0.0
     use_w = tension > 0.0 and found > 0.0
@@ -215,6 +214,7 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     w0 = cstate[S_W:].copy()
     w = cstate[S_W:].copy()
     w_next = cstate[S_W:].copy()
+    w_try = cstate[S_W:].copy()
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
         qscale = drive[n, D_QSCALE]
@@ -223,27 +223,21 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
         for i in range(n_x):
             w0[i] = cstate[S_W + i]
             w[i] = w0[i]
+        # damped Newton on the carcass: propose with the stick tangent, accept a trial
+        # when it lowers the residual norm, else halve the step (bristles flipping between
+        # stick and slip can make the full step overshoot)
         u, v, psi = u0, v0, p0
+        fx, fy, mz, kxs, kxyy, r = _evaluate(
+            ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length, params,
+            friction, c_x, c_y, spin, dt, qscale, u, v, psi, w, u0, v0, p0, w0, ratio,
+            use_w, work, colq, rows, tri, carcass, use_u, use_v, use_p)
+        un, vn, pn = _propose(n_x, x, colq, work, tri, w, w0, w_next, u, v, psi, u0, v0, p0,
+                              fx, fy, mz, kxs, kxyy, carcass, ratio, dxc, dt, use_u, use_v,
+                              use_p, use_w)
+        lam = 1.0
         iters = max_iter + 1
+        current_evaluated = True
         for it in range(max_iter):
-            for j in prange(n_y):
-                _eval_row(j, k0, ex, ey, sliding, x, y[j], qz, entry[j], entry_frac[j],
-                          row_half_length[j], params, friction, c_x, c_y, spin, dt, qscale,
-                          u, v, psi, w, u0, v0, p0, w0, ratio, use_w, work, colq, rows)
-            fx = fy = mz = kxs = kxyy = 0.0
-            for j in range(n_y):
-                fx += rows[j, R_FX]
-                fy += rows[j, R_FY]
-                mz += rows[j, R_MZ]
-                kxs += rows[j, R_KX]
-                kxyy += rows[j, R_KXYY]
-            # longitudinal mode: (c_u + d_u/dt + K) u' = F_x + K u + (d_u/dt) u0
-            un = 0.0
-            if use_u:
-                un = (fx + kxs * u + du / dt * u0) / (cu + du / dt + kxs)
-            vn, pn = _lateral_update(n_x, x, colq, work, tri, w, w0, w_next, v, psi, v0, p0,
-                                     fy, mz, kxyy, cv, dv, cp, dp, tension, found, ratio,
-                                     dxc, dt, use_v, use_p, use_w)
             change = max(abs(un - u), abs(vn - v), abs(pn - psi) * dxc * n_x)
             if use_w:
                 for i in range(n_x):
@@ -251,10 +245,30 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
             if change <= tol:
                 iters = it + 1
                 break
-            u, v, psi = un, vn, pn
-            if use_w:
+            ut, vt, pt = u + lam * (un - u), v + lam * (vn - v), psi + lam * (pn - psi)
+            for i in range(n_x):
+                w_try[i] = w[i] + lam * (w_next[i] - w[i])
+            fx_t, fy_t, mz_t, kxs_t, kxyy_t, r_t = _evaluate(
+                ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length, params,
+                friction, c_x, c_y, spin, dt, qscale, ut, vt, pt, w_try, u0, v0, p0, w0,
+                ratio, use_w, work, colq, rows, tri, carcass, use_u, use_v, use_p)
+            if r_t <= r * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
+                u, v, psi, r = ut, vt, pt, r_t
+                fx, fy, mz, kxs, kxyy = fx_t, fy_t, mz_t, kxs_t, kxyy_t
                 for i in range(n_x):
-                    w[i] = w_next[i]
+                    w[i] = w_try[i]
+                un, vn, pn = _propose(n_x, x, colq, work, tri, w, w0, w_next, u, v, psi, u0,
+                                      v0, p0, fx, fy, mz, kxs, kxyy, carcass, ratio, dxc, dt,
+                                      use_u, use_v, use_p, use_w)
+                lam = min(1.0, 2.0 * lam)
+                current_evaluated = True
+            else:
+                lam *= 0.5
+                current_evaluated = False
+        if not current_evaluated:
+            _evaluate(ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length,
+                      params, friction, c_x, c_y, spin, dt, qscale, u, v, psi, w, u0, v0, p0,
+                      w0, ratio, use_w, work, colq, rows, tri, carcass, use_u, use_v, use_p)
         # commit the bristles evaluated with the accepted carcass (u, v, psi, w)
         for j in prange(n_y):
             for i in range(n_x):
@@ -285,6 +299,65 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
         eout[n, E_STORED] = stored * params[P_DA]
         eout[n, E_OUTFLOW] = tot[R_OUT]
         eout[n, E_CARCASS_WORK] = tot[R_WORK]
+
+
+@njit(cache=True, parallel=True)
+def _evaluate(ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length, params,
+              friction, c_x, c_y, spin, dt, qscale, u, v, psi, w, u0, v0, p0, w0, ratio,
+              use_w, work, colq, rows, tri, carcass, use_u, use_v, use_p):
+    """All bristles of the step under carcass (u, v, psi, w), rows in parallel.
+
+    Returns the totals ``(F_x, F_y, M_z, K_x, K_xyy)`` and the norm of the carcass
+    residual [N]: ``c' d - (F + d/dt d0)`` per rigid mode (M_z over the half length) and
+    ``T w - q`` per string column.
+    """
+    n_y, n_x = ex.shape
+    for j in prange(n_y):
+        _eval_row(j, k0, ex, ey, sliding, x, y[j], qz, entry[j], entry_frac[j],
+                  row_half_length[j], params, friction, c_x, c_y, spin, dt, qscale,
+                  u, v, psi, w, u0, v0, p0, w0, ratio, use_w, work, colq, rows)
+    fx = fy = mz = kxs = kxyy = 0.0
+    for j in range(n_y):
+        fx += rows[j, R_FX]
+        fy += rows[j, R_FY]
+        mz += rows[j, R_MZ]
+        kxs += rows[j, R_KX]
+        kxyy += rows[j, R_KXYY]
+    half = 0.5 * params[P_DX] * n_x
+    r2 = 0.0
+    if use_u:
+        r2 += ((carcass[C_KX] + carcass[C_DX] / dt) * u - carcass[C_DX] / dt * u0 - fx) ** 2
+    if use_v:
+        r2 += ((carcass[C_KY] + carcass[C_DY] / dt) * v - carcass[C_DY] / dt * v0 - fy) ** 2
+    if use_p:
+        r2 += (((carcass[C_KPSI] + carcass[C_DPSI] / dt) * psi - carcass[C_DPSI] / dt * p0
+                - mz) / half) ** 2
+    if use_w:
+        s = carcass[C_TENSION] / params[P_DX]
+        kw_dx = carcass[C_FOUNDATION] * params[P_DX]
+        for i in range(n_x):
+            q = 0.0
+            for j in range(n_y):
+                q += colq[j, i]
+            left = w[i - 1] if i > 0 else ratio * w[0]
+            right = w[i + 1] if i < n_x - 1 else ratio * w[n_x - 1]
+            r2 += (s * (2.0 * w[i] - left - right) + kw_dx * w[i] - q) ** 2
+    return fx, fy, mz, kxs, kxyy, math.sqrt(r2)
+
+
+@njit(cache=True)
+def _propose(n_x, x, colq, work, tri, w, w0, w_next, u, v, psi, u0, v0, p0, fx, fy, mz, kxs,
+             kxyy, carcass, ratio, dxc, dt, use_u, use_v, use_p, use_w):
+    """Newton proposal (u', v', psi') with the stick tangent; fills ``w_next``."""
+    un = 0.0
+    if use_u:
+        du = carcass[C_DX]
+        un = (fx + kxs * u + du / dt * u0) / (carcass[C_KX] + du / dt + kxs)
+    vn, pn = _lateral_update(n_x, x, colq, work, tri, w, w0, w_next, v, psi, v0, p0, fy, mz,
+                             kxyy, carcass[C_KY], carcass[C_DY], carcass[C_KPSI],
+                             carcass[C_DPSI], carcass[C_TENSION], carcass[C_FOUNDATION],
+                             ratio, dxc, dt, use_v, use_p, use_w)
+    return un, vn, pn
 
 
 @njit(cache=True)

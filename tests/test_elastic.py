@@ -183,4 +183,49 @@ def test_no_instability_over_stiffness_decades(ratio):
                   distance="80 mm", alpha="4 deg", friction='law = "coulomb"\nmu = 1.2',
                   pressure='"parabolic"')
     assert np.all(np.isfinite(t.fy)) and np.all(np.abs(t.fy) <= MU_FZ * (1 + 1e-9))
-    assert t.status == "success"
+    assert t.status == "success", t.message      # every carcass step converged
+
+
+@pytest.mark.parametrize("modes,law,ellipse", [("shift-yaw", "coulomb", False),
+                                               ("string", "exponential", True),
+                                               ("all", "exponential", False)])
+def test_elastic_kernel_equals_numpy_twin(modes, law, ellipse):
+    from test_bristle import kernel_inputs
+
+    from treadsim_kernels import advance_elastic
+    from treadsim_kernels import layout as L
+    from treadsim_kernels.numpy_twin_elastic import advance_elastic_numpy
+
+    inp = kernel_inputs(law, anisotropic=True, ellipse=ellipse)
+    n_y, n_x = inp["shape"]
+    car = np.zeros(L.N_CARCASS)
+    if modes in ("shift-yaw", "all"):
+        car[[L.C_KX, L.C_KY, L.C_KPSI]] = 3e4, 2e4, 2.0
+        car[[L.C_DX, L.C_DY, L.C_DPSI]] = 5.0, 8.0, 1e-3
+    if modes in ("string", "all"):
+        car[[L.C_TENSION, L.C_FOUNDATION]] = 40.0, 2e6
+    car[L.C_TOL], car[L.C_MAX_ITER] = 1e-12, 60       # treadsim.carcass.TOLERANCE
+    a = 3.7e-3
+    y = inp["y"]
+    a_rows = a * np.sqrt(1 - (y / 9e-3) ** 2) if ellipse else np.full(n_y, a)
+
+    def run(fn):
+        rng = np.random.default_rng(5)
+        ex, ey = rng.normal(0, 2e-4, (n_y, n_x)), rng.normal(0, 2e-4, (n_y, n_x))
+        sliding = rng.integers(0, 2, (n_y, n_x)).astype(np.uint8)
+        cstate = np.concatenate([[1e-5, -2e-5, 1e-3], rng.normal(0, 1e-5, n_x)])
+        n_steps = inp["drive"].shape[0]
+        out, eout = np.empty((n_steps, L.N_OUT)), np.empty((n_steps, L.N_EOUT))
+        fn(ex, ey, sliding, 3, inp["x"], y, inp["qz"], inp["entry"], inp["entry_frac"],
+           a_rows, inp["params"], inp["friction"], car, cstate, inp["drive"],
+           np.zeros((n_y, n_x, 4)), np.zeros((n_y, n_x)), np.zeros((n_y, 12)),
+           np.zeros((n_x, 8)), out, eout)
+        return out, eout, ex, cstate
+
+    o1, e1, ex1, c1 = run(advance_elastic)
+    o2, e2, ex2, c2 = run(advance_elastic_numpy)
+    scale = np.abs(o2).max(axis=0) + 1e-300
+    np.testing.assert_allclose(o1 / scale, o2 / scale, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(ex1, ex2, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(c1, c2, rtol=1e-8, atol=1e-15)
+    np.testing.assert_array_equal(e1[:, L.E_ITER], e2[:, L.E_ITER])

@@ -21,6 +21,7 @@ import treadsim_kernels as tk
 from numpy.typing import NDArray
 from treadsim_kernels import layout as L
 
+from ..carcass import MAX_ITER as MAX_CARCASS_ITER
 from ..carcass import carcass_parameters
 from ..errors import ScenarioError
 from ..grid import BristleGrid, build_grid
@@ -330,6 +331,12 @@ class Bristle(Method):
         fy, mz = out[:, L.O_FY], out[:, L.O_MZ]
         with np.errstate(invalid="ignore", divide="ignore"):
             trail = np.where(fy != 0.0, -mz / np.where(fy != 0.0, fy, 1.0), np.nan)
+        status, message = Status.SUCCESS, ""
+        failed = carcass_failures(state)
+        if failed:
+            status = Status.FAILED
+            message = (f"carcass iteration did not converge at {failed} of {n_steps} steps "
+                       "(the forces there are approximate)")
         fields = None
         if test.fields:
             store = _FieldStore(1, grid.n_y, grid.n_x)
@@ -345,7 +352,7 @@ class Bristle(Method):
             frictional_power=out[:, L.O_POWER].copy(),
             passes=np.zeros(n_steps, dtype=np.int64), converged=np.ones(n_steps, dtype=bool),
             distance=(np.arange(n_steps) + 1.0) * grid.dx, time=np.cumsum(drive[:, L.D_DT]),
-            fields=fields,
+            fields=fields, status=status, message=message,
             **({} if state.eout is None else _carcass_series(
                 scenario, state.eout[:, L.E_U], state.eout[:, L.E_V], state.eout[:, L.E_PSI])))
 
@@ -411,6 +418,11 @@ def steady_state(state: _State, setup: _Setup, coeffs: SlipCoefficients, dt: flo
         if elastic:
             check, prev = out[-1], (out[-1] if prev is None else prev)
             if p > 1 and np.all(np.abs(check[forces] - prev[forces]) * scale <= tolerance):
+                stuck = carcass_failures(state)
+                if stuck:
+                    return _PointOut(check, p, False, kappa, coeffs,
+                                     f"carcass iteration did not converge at {stuck} of "
+                                     f"{g.n_x} steps of the last pass")
                 return _PointOut(check, p, True, kappa, coeffs)
             prev = out[-1].copy()
             continue
@@ -424,6 +436,13 @@ def steady_state(state: _State, setup: _Setup, coeffs: SlipCoefficients, dt: flo
            else "forces still changing")
     return _PointOut(check, max_passes, False, kappa, coeffs,
                      f"no steady state after {max_passes} passes ({why})")
+
+
+def carcass_failures(state: _State) -> int:
+    """Steps of the last kernel call whose carcass iteration hit its limit."""
+    if state.eout is None:
+        return 0
+    return int(np.count_nonzero(state.eout[:, L.E_ITER] > MAX_CARCASS_ITER))
 
 
 def stick_slip_alternations(state: _State, setup: _Setup) -> int:
