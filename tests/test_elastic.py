@@ -72,11 +72,11 @@ def test_yaw_compliance_steady_state_by_hand():
     assert t.fy[0] < KB * 2 * A**2 * tan_a                 # softer than the rigid brush
 
 
-def string_by_hand(S, kw, alpha=math.radians(1.0)):
+def string_by_hand(S, kw, alpha_deg=1.0):
     """Steady all-stick brush on a stretched string (uniform q_z):
     -S w'' + k_w w = k_b (t (a - x) - w + w(a)), w' = -+ w / sigma at x = +-a, and
     F_y = k_b int (t (a - x) - w + w(a)) dx. Solved with w = A ch(bx) + B sh(bx) + P(x)."""
-    t = math.tan(alpha)
+    t = math.tan(math.radians(alpha_deg))
     K = kw + KB
     beta, sigma = math.sqrt(K / S), math.sqrt(S / kw)
     ch, sh = math.cosh(beta * A), math.sinh(beta * A)
@@ -136,6 +136,7 @@ def _long_transient(carcass):
 def energy_residual(nx):
     """Work in minus (dissipated + stored + carried out) over a transient, relative."""
     from treadsim_kernels import layout as L
+
     import treadsim.solvers.bristle as bristle
     captured = {}
     original = bristle.run_kernel
@@ -191,7 +192,6 @@ def test_no_instability_over_stiffness_decades(ratio):
                                                ("all", "exponential", False)])
 def test_elastic_kernel_equals_numpy_twin(modes, law, ellipse):
     from test_bristle import kernel_inputs
-
     from treadsim_kernels import advance_elastic
     from treadsim_kernels import layout as L
     from treadsim_kernels.numpy_twin_elastic import advance_elastic_numpy
