@@ -83,6 +83,9 @@ from .layout import (
     S_W,
 )
 
+PARALLEL_MIN_CELLS = 20000
+"""Grids with fewer bristles evaluate their rows on one thread."""
+
 # per-row sums in ``rows``
 R_FX, R_FY, R_MZ, R_STICK, R_LOADED, R_POWER = 0, 1, 2, 3, 4, 5
 R_KX, R_KXYY, R_INPUT, R_DAMP, R_OUT, R_WORK = 6, 7, 8, 9, 10, 11
@@ -215,18 +218,22 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     w = cstate[S_W:].copy()
     w_next = cstate[S_W:].copy()
     w_try = cstate[S_W:].copy()
+    wm = cstate[S_W:].copy()                 # carcass one step before the previous
+    um, vm, pm = cstate[S_U], cstate[S_V], cstate[S_PSI]
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
         qscale = drive[n, D_QSCALE]
         k0 = (phase + n + 1) % n_x
         u0, v0, p0 = cstate[S_U], cstate[S_V], cstate[S_PSI]
+        # predictor: extrapolate the carcass from the last two steps of this call
+        g = 1.0 if n > 0 else 0.0
         for i in range(n_x):
             w0[i] = cstate[S_W + i]
-            w[i] = w0[i]
+            w[i] = w0[i] + g * (w0[i] - wm[i])
         # damped Newton on the carcass: propose with the stick tangent, accept a trial
         # when it lowers the residual norm, else halve the step (bristles flipping between
         # stick and slip can make the full step overshoot)
-        u, v, psi = u0, v0, p0
+        u, v, psi = u0 + g * (u0 - um), v0 + g * (v0 - vm), p0 + g * (p0 - pm)
         fx, fy, mz, kxs, kxyy, r = _evaluate(
             ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length, params,
             friction, c_x, c_y, spin, dt, qscale, u, v, psi, w, u0, v0, p0, w0, ratio,
@@ -278,6 +285,9 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
                 ex[j, k] = work[j, i, 0]
                 ey[j, k] = work[j, i, 1]
                 sliding[j, k] = 1 if work[j, i, 2] > 0.5 else 0
+        um, vm, pm = u0, v0, p0
+        for i in range(n_x):
+            wm[i] = w0[i]
         cstate[S_U], cstate[S_V], cstate[S_PSI] = u, v, psi
         for i in range(n_x):
             cstate[S_W + i] = w[i]
@@ -312,10 +322,16 @@ def _evaluate(ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length,
     ``T w - q`` per string column.
     """
     n_y, n_x = ex.shape
-    for j in prange(n_y):
-        _eval_row(j, k0, ex, ey, sliding, x, y[j], qz, entry[j], entry_frac[j],
-                  row_half_length[j], params, friction, c_x, c_y, spin, dt, qscale,
-                  u, v, psi, w, u0, v0, p0, w0, ratio, use_w, work, colq, rows)
+    if n_y * n_x >= PARALLEL_MIN_CELLS:
+        for j in prange(n_y):
+            _eval_row(j, k0, ex, ey, sliding, x, y[j], qz, entry[j], entry_frac[j],
+                      row_half_length[j], params, friction, c_x, c_y, spin, dt, qscale,
+                      u, v, psi, w, u0, v0, p0, w0, ratio, use_w, work, colq, rows)
+    else:   # small grids: a parallel launch per evaluation costs more than it saves
+        for j in range(n_y):
+            _eval_row(j, k0, ex, ey, sliding, x, y[j], qz, entry[j], entry_frac[j],
+                      row_half_length[j], params, friction, c_x, c_y, spin, dt, qscale,
+                      u, v, psi, w, u0, v0, p0, w0, ratio, use_w, work, colq, rows)
     fx = fy = mz = kxs = kxyy = 0.0
     for j in range(n_y):
         fx += rows[j, R_FX]

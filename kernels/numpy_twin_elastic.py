@@ -103,6 +103,7 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
     xm = x[None, :] + 0.5 * h_frac * dxc
     x_next = np.append(x[1:], x[-1] + dxc)
     rows_i = np.arange(n_y)[:, None]
+    um, vm, pm, wm = cstate[S_U], cstate[S_V], cstate[S_PSI], cstate[S_W:].copy()
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
         q = qz * drive[n, D_QSCALE]
@@ -168,7 +169,9 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
 
         with np.errstate(divide="ignore", invalid="ignore"):
             inv_h = np.where(active, 1.0 / np.where(active, h, 1.0), 0.0)
-        u, v, psi, w = u0, v0, p0, w0.copy()
+        g = 1.0 if n > 0 else 0.0      # predictor, as the kernel
+        u, v, psi = u0 + g * (u0 - um), v0 + g * (v0 - vm), p0 + g * (p0 - pm)
+        w = w0 + g * (w0 - wm)
         ev = evaluate(u, v, psi, w)
         un, vn, pn, w_next = propose(u, v, psi, w, ev)
         lam, iters, last = 1.0, max_iter + 1, ev
@@ -198,6 +201,7 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
         ex[rows_i, k[None, :]] = enx
         ey[rows_i, k[None, :]] = eny
         sliding[rows_i, k[None, :]] = slide.astype(np.uint8)
+        um, vm, pm, wm = u0, v0, p0, w0.copy()
         cstate[S_U], cstate[S_V], cstate[S_PSI] = u, v, psi
         cstate[S_W:] = w
         out[n, O_FX], out[n, O_FY], out[n, O_MZ] = fx, fy, mz

@@ -188,7 +188,8 @@ class Bristle(Method):
                 logger.info("%s kernel ready in %.3g s (compile or cache load)", kind,
                             _compiled[kind])
 
-    def _setup(self, scenario: Scenario, fz: float, grids: dict[float, BristleGrid]) -> _Setup:
+    def _setup(self, scenario: Scenario, fz: float, grids: dict[float, BristleGrid],
+               steady: bool = False) -> _Setup:
         b = scenario.contact.half_width
         kb = scenario.tread.stiffness_per_length(b)
         a = scenario.contact.half_length.at(fz, kb)
@@ -205,10 +206,12 @@ class Bristle(Method):
         params[L.P_DX], params[L.P_DA] = grid.dx, grid.cell_area
         params[L.P_MU_STICK] = scenario.friction.static_value
         params[L.P_MU_RESTICK] = restick_value(scenario.friction)
+        carcass = carcass_parameters(scenario, a)
+        if carcass is not None and steady:
+            carcass = steady_carcass(carcass)
         return _Setup(grid=grid, qz=grid.pressure(fz), params=params,
                       friction=pack_friction(scenario.friction),
-                      mu0=scenario.friction.static_value, fz=fz,
-                      carcass=carcass_parameters(scenario, a))
+                      mu0=scenario.friction.static_value, fz=fz, carcass=carcass)
 
     def _steady_test(self, scenario: Scenario, test: SteadyTest,
                      progress: Progress | None) -> TestResult:
@@ -228,7 +231,7 @@ class Bristle(Method):
         status = Status.SUCCESS
         try:
             for p in range(n):
-                setup = self._setup(scenario, float(pts.load[p]), grids)
+                setup = self._setup(scenario, float(pts.load[p]), grids, steady=True)
                 if not scenario.steady_state.warm_start:
                     state.reset()
                 out = self._point(scenario, test, pts, p, setup, state)
@@ -237,7 +240,9 @@ class Bristle(Method):
                 cols["stick"][p] = out.totals[L.O_STICK_AREA] / out.totals[L.O_LOADED_AREA]
                 cols["power"][p] = out.totals[L.O_POWER]
                 if state.eout is not None:
-                    cols["u"][p], cols["v"][p], cols["psi"][p] = state.eout[-1, :3]
+                    full = carcass_parameters(scenario, setup.grid.a)
+                    cols["u"][p], cols["v"][p] = steady_shifts(full, out.totals)
+                    cols["psi"][p] = state.eout[-1, L.E_PSI]
                 kappa[p], passes[p], converged[p] = out.slip_ratio, out.passes, out.converged
                 if not out.converged:
                     messages.append(f"point {p}: {out.message}")
@@ -436,6 +441,30 @@ def steady_state(state: _State, setup: _Setup, coeffs: SlipCoefficients, dt: flo
            else "forces still changing")
     return _PointOut(check, max_passes, False, kappa, coeffs,
                      f"no steady state after {max_passes} passes ({why})")
+
+
+def steady_carcass(carcass: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The carcass a steady state is solved with: shifts held, no dampers.
+
+    A uniform shift of the base line changes no deflection gradient, so the steady
+    forces do not depend on c_x and c_y, and dampers do nothing in steady state; marching
+    them in time only slows the approach (by the relaxation length over 2a per pass).
+    The shifts are then ``u = F_x / c_x``, ``v = F_y / c_y`` (:func:`steady_shifts`).
+    The yaw twist and the string bending change the gradients and are kept.
+    """
+    out = carcass.copy()
+    out[[L.C_KX, L.C_KY, L.C_DX, L.C_DY, L.C_DPSI]] = 0.0
+    return out
+
+
+def steady_shifts(carcass: NDArray[np.float64] | None,
+                  totals: NDArray[np.float64]) -> tuple[float, float]:
+    """Steady ``(u, v)`` [m] = (F_x / c_x, F_y / c_y); 0 for a rigid mode."""
+    if carcass is None:
+        return 0.0, 0.0
+    u = totals[L.O_FX] / carcass[L.C_KX] if carcass[L.C_KX] > 0 else 0.0
+    v = totals[L.O_FY] / carcass[L.C_KY] if carcass[L.C_KY] > 0 else 0.0
+    return float(u), float(v)
 
 
 def carcass_failures(state: _State) -> int:
