@@ -59,10 +59,11 @@ def expected_tests(path: Path) -> dict[str, tuple[set[str], int]]:
     for t in doc["test"]:
         swept, n = set(), 1
         if t.get("kind") == "transient":
-            # one point per step of one cell, dx = 2a / nx (fixed half length in mm)
-            a_mm = float(doc["contact"]["half_length"].split()[0])
-            dist_mm = float(t["distance"].split()[0])
-            out[t["name"]] = (set(), math.ceil(dist_mm / (2 * a_mm / doc["grid"]["nx"])))
+            # one point per step of one cell, dx = 2a / nx (a fixed half length)
+            from treadsim.units import LENGTH, to_si
+            a = to_si(doc["contact"]["half_length"], LENGTH)
+            dist = to_si(t["distance"], LENGTH)
+            out[t["name"]] = (set(), math.ceil(dist / (2 * a / doc["grid"]["nx"]) - 1e-9))
             continue
         for key in INPUT_NAMES:
             v = t.get(key)
