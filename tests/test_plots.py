@@ -4,6 +4,7 @@ Results are built by hand from the closed-form brush model, compound A of the se
 (Table 2): k_b = 7.6 N/mm^2, a = 3.7 mm, mu = 1.2, F_z = 65 N, alpha 0..45 deg.
 """
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -207,3 +208,18 @@ def test_plot_result_writes_every_file(tmp_path, caplog):
     assert len(fig.axes) == 3 and "distance [mm]" in fig.axes[-1].get_xlabel()
     np.testing.assert_allclose(fig.axes[1].get_lines()[0].get_xdata(), dist * 1e3)
     np.testing.assert_array_equal(fig.axes[1].get_lines()[0].get_ydata(), transient.fy)
+
+
+def test_overlay_plots_the_tests_of_each_file(tmp_path):
+    """Two results sharing a steady test: one line per result, with its own data."""
+    from treadsim.overlay import overlay_figure, plot_overlays
+    stiff, soft = make_test("sweep", ALPHA), make_test("sweep", ALPHA)
+    soft = dataclasses.replace(soft, fy=soft.fy * 0.9)
+    fig = overlay_figure("sweep", [("rigid", stiff), ("elastic", soft)])
+    lines = fig.axes[0].get_lines()
+    assert [ln.get_label() for ln in lines] == ["rigid", "elastic"]
+    np.testing.assert_allclose(lines[1].get_ydata(), stiff.fy * 0.9)
+    np.testing.assert_allclose(lines[0].get_xdata(), np.degrees(ALPHA))
+    paths = plot_overlays([make_result(stiff), make_result(soft)], tmp_path)
+    assert [p.name for p in paths] == ["overlay_sweep.png"]
+    assert paths[0].read_bytes().startswith(PNG)

@@ -66,6 +66,12 @@ def _parser() -> argparse.ArgumentParser:
     val.add_argument("--threads", type=int, default=None)
     val.set_defaults(func=_validate)
 
+    over = sub.add_parser("overlay", help="overlay the same tests of several results files")
+    over.add_argument("results", type=Path, nargs="+", help="results files (HDF5)")
+    over.add_argument("-o", "--output", type=Path, metavar="DIR", default=Path("overlay"),
+                      help="folder for the plots (default: overlay)")
+    over.set_defaults(func=_overlay)
+
     plot = sub.add_parser("plot", help="plots from a results file")
     plot.add_argument("results", type=Path, help="results file (HDF5)")
     plot.add_argument("-o", "--output", type=Path, metavar="DIR",
@@ -146,6 +152,30 @@ def _validate(args: argparse.Namespace) -> int:
         print(f"treadsim: {len(failed)} validation case(s) failed", file=sys.stderr)
         return EXIT_FAILED
     print(f"all {len(results)} cases pass")
+    return EXIT_OK
+
+
+def _read_results(paths: Sequence[Path]):
+    from .hdf5 import read_result
+
+    results = []
+    for path in paths:
+        if not path.exists():
+            raise FileNotFoundError(f"{path}: no such results file")
+        try:
+            results.append(read_result(path))
+        except (OSError, KeyError) as exc:
+            raise TreadsimError(f"{path}: not a treadsim results file ({exc})") from None
+    return results
+
+
+def _overlay(args: argparse.Namespace) -> int:
+    from .overlay import plot_overlays
+
+    paths = plot_overlays(_read_results(args.results), args.output)
+    if not paths:
+        raise TreadsimError("the files share no test of the same kind: nothing to overlay")
+    print(f"wrote {len(paths)} plot(s) to {args.output}")
     return EXIT_OK
 
 

@@ -1,0 +1,86 @@
+"""Overlay the same tests of several results files (``treadsim overlay``).
+
+For every test name found in two or more results: a steady sweep gives the force, M_z
+and t_p against its swept input, a transient the forces against the rolled distance,
+one line per file (labelled with the scenario name), e.g. a rigid and an elastic
+carcass side by side; transients also show the carcass shift (zero when rigid).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .result import Result, TestResult
+
+__all__ = ["overlay_figure", "plot_overlays"]
+
+logger = logging.getLogger(__name__)
+
+_AXIS = {"slip_angle": ("slip angle [deg]", 180 / np.pi), "slip_ratio": ("slip ratio [-]", 1.0),
+         "camber": ("camber [deg]", 180 / np.pi), "speed": ("speed [km/h]", 3.6),
+         "load": ("load [N]", 1.0)}
+
+
+def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]]) -> Figure:
+    """One figure of test ``name`` from several results: ``tests`` is (label, test)."""
+    first = tests[0][1]
+    fig = Figure(figsize=(7.5, 8.0), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True)
+    if first.kind == "transient":
+        xlabel, panels = "rolled distance [mm]", [("fy", "$F_y$ [N]", 1.0),
+                                                  ("mz", "$M_z$ [N m]", 1.0),
+                                                  ("carcass_v", "carcass shift $v$ [mm]",
+                                                   1e3)]
+    else:
+        xname = first.swept[-1] if first.swept else "slip_angle"
+        xlabel = _AXIS[xname][0]
+        force = "fx" if xname == "slip_ratio" else "fy"
+        panels = [(force, f"$F_{force[1]}$ [N]", 1.0), ("mz", "$M_z$ [N m]", 1.0),
+                  ("pneumatic_trail", "$t_p$ [mm]", 1e3)]
+    for label, test in tests:
+        if test.kind == "transient":
+            x = np.asarray(test.distance) * 1e3
+        else:
+            xname = test.swept[-1] if test.swept else "slip_angle"
+            x = getattr(test, xname) * _AXIS[xname][1]
+        for ax, (attr, _, scale) in zip(axes, panels, strict=True):
+            values = getattr(test, attr)
+            if values is None:          # a rigid carcass does not shift
+                values = np.zeros_like(x)
+            ax.plot(x, np.asarray(values) * scale, label=label)
+    for ax, (_, ylabel, _) in zip(axes, panels, strict=True):
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.4)
+    axes[0].legend(fontsize="small")
+    axes[-1].set_xlabel(xlabel)
+    fig.suptitle(f"{name}: " + " vs ".join(label for label, _ in tests))
+    return fig
+
+
+def plot_overlays(results: Sequence[Result], out_dir: Path | str) -> list[Path]:
+    """Write ``overlay_<test>.png`` for every test shared by two or more results."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    names: dict[str, list[tuple[str, TestResult]]] = {}
+    for r in results:
+        for t in r.tests:
+            names.setdefault(t.name, []).append((r.scenario_name, t))
+    paths = []
+    for name, tests in names.items():
+        kinds = {t.kind for _, t in tests}
+        if len(tests) < 2 or len(kinds) > 1:
+            logger.info("test %r: %d result(s) of kind(s) %s, nothing to overlay", name,
+                        len(tests), ", ".join(sorted(kinds)))
+            continue
+        fig = overlay_figure(name, tests)
+        path = out / f"overlay_{name}.png"
+        FigureCanvasAgg(fig)
+        fig.savefig(path, dpi=150)
+        paths.append(path)
+    return paths
