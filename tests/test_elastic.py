@@ -1,14 +1,12 @@
-"""Elastic carcass: the rigid limit, small-slip results derived by hand, energy, stability.
+"""Elastic carcass: energy bookkeeping, stability over decades, kernel = NumPy twin.
 
-All-stick cases use uniform pressure and mu = 5 so no bristle slides at small slip; the
-deflections are then linear in x and the discrete sums below are exact."""
+The rigid limit and the small-slip results derived by hand (yaw twist, relaxation length
+of a shift, stretched string) are the ``elastic:`` cases of ``treadsim validate``
+(:mod:`treadsim.validate_elastic`), run on small grids by ``tests/test_bristle.py``."""
 
-import math
 
 import numpy as np
 import pytest
-from scipy.integrate import quad
-from scipy.optimize import brentq
 
 import treadsim
 from treadsim.validate import scenario_text
@@ -39,100 +37,6 @@ def transient(nx, carcass, distance="60 mm", alpha="1 deg", friction=STICK,
     return treadsim.solve(treadsim.loads_scenario(text)).tests[0]
 
 
-def test_very_stiff_carcass_equals_rigid():
-    alpha = '{ start = "0 deg", stop = "40 deg", num = 9 }'
-    lat = 'kind = "lat100"\ntrack_radius = "100 mm"'
-    friction = 'law = "coulomb"\nmu = 1.2'
-    rigid = steady(40, "", alpha, ny=4, friction=friction, pressure='"parabolic"', machine=lat)
-    stiff = steady(40, 'model = "elastic"\nlateral_stiffness = "1e12 N/m"\n'
-                       'longitudinal_stiffness = "1e12 N/m"\nyaw_stiffness = "1e9 N*m/rad"',
-                   alpha, ny=4, friction=friction, pressure='"parabolic"', machine=lat)
-    assert np.max(np.abs(stiff.fy - rigid.fy)) / MU_FZ < 1e-6
-    assert np.max(np.abs(stiff.mz - rigid.mz)) / (MU_FZ * A) < 1e-6
-    assert np.max(np.abs(stiff.carcass_v)) < 1e-9          # m: F_y / 1e12 N/m
-
-
-def test_yaw_compliance_steady_state_by_hand():
-    """Twist psi = M_z / c_psi rotates the base line: a bristle collects (tan a + psi) dx
-    per step, so e_i = (t + psi)(a - x_i), F_y = (t + psi) C, M_z = (t + psi) M with
-    C = k_b sum (a - x_i) dx, M = k_b sum (a - x_i) x_i dx; hence
-    psi = t M / (c_psi - M) and F_y = t C c_psi / (c_psi - M)."""
-    nx, c_psi = 40, 0.5
-    t = steady(nx, f'model = "elastic"\nyaw_stiffness = "{c_psi} N*m/rad"',
-               extra="", tolerance=1e-14)
-    dx = 2 * A / nx
-    x = -A + (np.arange(nx) + 0.5) * dx
-    c = KB * np.sum(A - x) * dx
-    m = KB * np.sum((A - x) * x) * dx
-    tan_a = math.tan(math.radians(1.0))
-    # the carcass iteration stops at |d psi| 2a <= 1e-12 m (treadsim.carcass.TOLERANCE):
-    # 1.4e-10 rad of psi = -5.9e-3 rad, a relative 2.3e-8
-    assert t.carcass_psi[0] == pytest.approx(tan_a * m / (c_psi - m), rel=3e-8)
-    assert t.fy[0] == pytest.approx(tan_a * c * c_psi / (c_psi - m), rel=3e-8)
-    assert t.fy[0] < KB * 2 * A**2 * tan_a                 # softer than the rigid brush
-
-
-def string_by_hand(S, kw, alpha_deg=1.0):
-    """Steady all-stick brush on a stretched string (uniform q_z):
-    -S w'' + k_w w = k_b (t (a - x) - w + w(a)), w' = -+ w / sigma at x = +-a, and
-    F_y = k_b int (t (a - x) - w + w(a)) dx. Solved with w = A ch(bx) + B sh(bx) + P(x)."""
-    t = math.tan(math.radians(alpha_deg))
-    K = kw + KB
-    beta, sigma = math.sqrt(K / S), math.sqrt(S / kw)
-    ch, sh = math.cosh(beta * A), math.sinh(beta * A)
-    M = np.array([[ch, sh, KB / K - 1],
-                  [beta * sh, beta * ch, 1 / sigma],
-                  [-beta * sh - ch / sigma, beta * ch + sh / sigma, -KB / K / sigma]])
-    rhs = np.array([0.0, KB * t / K, KB * t / K + KB * t * 2 * A / K / sigma])
-    a_, b_, wa = np.linalg.solve(M, rhs)
-
-    def w(x):
-        return a_ * math.cosh(beta * x) + b_ * math.sinh(beta * x) + (KB * t * (A - x) + KB * wa) / K
-
-    return quad(lambda x: KB * (t * (A - x) - w(x) + wa), -A, A, epsrel=1e-12)[0]
-
-
-@pytest.mark.parametrize("S,kw", [(50.0, 1e6), (5.0, 1e7)])
-def test_string_bending_steady_state_against_the_ode(S, kw):
-    want = string_by_hand(S, kw)
-    t = steady(100, f'model = "elastic"\nstring_tension = "{S} N"\n'
-                    f'string_foundation = "{kw} N/m^2"')
-    assert t.fy[0] == pytest.approx(want, rel=2e-4)         # O(dx^2): 1.4e-5 seen at nx=100
-    assert t.fy[0] < KB * 2 * A**2 * math.tan(math.radians(1.0))
-
-
-@pytest.mark.parametrize("mode,unit", [("lateral", "N/m"), ("longitudinal", "N/m")])
-def test_shift_relaxation_length(mode, unit):
-    """A uniform shift v = F / c leaves the steady state of the brush unchanged but delays
-    it. With e = t (s - s_e) - (v(s) - v(s_e)) over the last 2a of travel, a deviation
-    exp(-s/L) decays with L(e^(2a/L) - 1) - 2a = c / k_b (L -> C/c for a soft carcass)."""
-    c = 2e4
-    L_ = brentq(lambda L: L * math.expm1(2 * A / L) - 2 * A - c / KB, 1e-4, 10.0)
-    carcass = f'model = "elastic"\n{mode}_stiffness = "{c} {unit}"'
-    if mode == "longitudinal":
-        tests_alpha = "0 deg"
-        t = _long_transient(carcass)
-        f = t.fx
-    else:
-        tests_alpha = "1 deg"
-        t = transient(100, carcass, alpha=tests_alpha, distance="100 mm")
-        f = t.fy
-    s = t.distance
-    # the steady state is the rigid brush's, C sigma with C = 2 k_b a^2 (exact on the grid)
-    f_ss = KB * 2 * A**2 * (math.tan(math.radians(1.0)) if mode == "lateral" else 0.01 / 1.01)
-    assert f[-1] == pytest.approx(f_ss, rel=1e-3)
-    i1, i2 = np.searchsorted(s, [0.02, 0.03])
-    rate = math.log((f_ss - f[i1]) / (f_ss - f[i2])) / (s[i2] - s[i1])
-    assert 1 / rate == pytest.approx(L_, rel=0.02)      # O(dx): 1.2 % at nx = 100
-
-
-def _long_transient(carcass):
-    tests = ('[[test]]\nname = "t"\nkind = "transient"\nspeed = "3.7 km/h"\nload = "65 N"\n'
-             'distance = "100 mm"\nslip_ratio = 0.01\n')
-    text = scenario_text(100, tests, friction=STICK, pressure='"uniform"', carcass=carcass)
-    return treadsim.solve(treadsim.loads_scenario(text)).tests[0]
-
-
 def energy_residual(nx):
     """Work in minus (dissipated + stored + carried out) over a transient, relative."""
     from treadsim_kernels import layout as L
@@ -143,7 +47,8 @@ def energy_residual(nx):
 
     def spy(state, setup, drive):
         out = original(state, setup, drive)
-        captured.update(out=out, eout=state.eout.copy(), dt=drive[:, L.D_DT].copy())
+        if state.eout is not None and len(drive) > 1:     # not the kernels' warm-up call
+            captured.update(out=out, eout=state.eout.copy(), dt=drive[:, L.D_DT].copy())
         return out
 
     bristle.run_kernel = spy

@@ -283,3 +283,7 @@ def format_table(results: Sequence[CaseResult]) -> str:
         lines.append(f"{r.name:<{width}}  {r.max_error:9.2e}  {order:>5}  "
                      f"{'pass' if r.passed else 'FAIL':<6}  {r.detail}")
     return "\n".join(lines)
+
+
+# the elastic-carcass cases register themselves in CASES
+from . import validate_elastic  # noqa: E402, F401

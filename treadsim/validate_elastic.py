@@ -1,0 +1,132 @@
+"""``treadsim validate`` cases of the elastic carcass (``docs/physics.md`` Sect. 4).
+
+Small-slip results derived by hand for an all-stick brush (uniform pressure, mu = 5):
+the yaw twist in closed form on the grid, the relaxation length of a lateral shift, and
+the stretched string's steady state from its ODE; plus the stiff-carcass limit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+from .validate import CaseResult, _order, _run, case, scenario_text
+
+__all__ = ["string_steady_force", "relaxation_length"]
+
+KB, A, MU_FZ = 7.6e6, 3.7e-3, 1.2 * 65.0
+STICK = 'law = "coulomb"\nmu = 5.0'
+
+
+def relaxation_length(c: float, kb: float = KB, a: float = A) -> float:
+    """L [m] of a shift mode of stiffness c [N/m]: ``L (exp(2a/L) - 1) - 2a = c / k_b``."""
+    return brentq(lambda L: L * math.expm1(2 * a / L) - 2 * a - c / kb, 0.01 * a, 1e3)
+
+
+def string_steady_force(S: float, kw: float, alpha: float, kb: float = KB,
+                        a: float = A) -> float:
+    """Steady all-stick F_y [N] of a brush on a stretched string (tension S [N],
+    foundation kw [N/m^2]): ``-S w'' + (kw + kb) w = kb (t (a - x) + w(a))`` with
+    ``w' = -+ w / sigma`` at ``x = +-a``, ``sigma = sqrt(S / kw)``, ``t = tan(alpha)``;
+    ``F_y = kb int (t (a - x) - w + w(a)) dx``."""
+    t = math.tan(alpha)
+    K = kw + kb
+    beta, sigma = math.sqrt(K / S), math.sqrt(S / kw)
+    ch, sh = math.cosh(beta * a), math.sinh(beta * a)
+    M = np.array([[ch, sh, kb / K - 1],
+                  [beta * sh, beta * ch, 1 / sigma],
+                  [-beta * sh - ch / sigma, beta * ch + sh / sigma, -kb / K / sigma]])
+    rhs = np.array([0.0, kb * t / K, kb * t / K + kb * t * 2 * a / K / sigma])
+    c_, s_, wa = np.linalg.solve(M, rhs)
+
+    def w(x: float) -> float:
+        return c_ * math.cosh(beta * x) + s_ * math.sinh(beta * x) + (kb * t * (a - x)
+                                                                      + kb * wa) / K
+
+    return quad(lambda x: kb * (t * (a - x) - w(x) + wa), -a, a, epsrel=1e-12)[0]
+
+
+def _steady(nx: int, carcass: str, alpha: str = '"1 deg"', ny: int = 1,
+            friction: str = STICK, pressure: str = '"uniform"', machine: str = 'kind = "flat"',
+            tolerance: float = 1e-12):
+    tests = ('[[test]]\nname = "t"\nspeed = "3.7 km/h"\nload = "65 N"\n'
+             f'slip_angle = {alpha}\nslip_ratio = 0.0\n')
+    text = scenario_text(nx, tests, ny=ny, friction=friction, pressure=pressure,
+                         machine=machine, carcass=carcass)
+    text = text.replace("[[test]]", f"[steady_state]\ntolerance = {tolerance}\n"
+                                    "max_passes = 400\n\n[[test]]", 1)
+    return _run(text)
+
+
+@case("elastic: very stiff carcass equals the rigid solver")
+def stiff_limit(sizes: Sequence[int]) -> CaseResult:
+    nx = sizes[-1]
+    alpha = '{ start = "0 deg", stop = "40 deg", num = 9 }'
+    lat = 'kind = "lat100"\ntrack_radius = "100 mm"'
+    friction = 'law = "coulomb"\nmu = 1.2'
+    rigid = _steady(nx, "", alpha, ny=4, friction=friction, pressure='"parabolic"',
+                    machine=lat)
+    stiff = _steady(nx, 'model = "elastic"\nlateral_stiffness = "1e12 N/m"\n'
+                        'longitudinal_stiffness = "1e12 N/m"\nyaw_stiffness = "1e9 N*m/rad"',
+                    alpha, ny=4, friction=friction, pressure='"parabolic"', machine=lat)
+    err = float(max(np.max(np.abs(stiff.fy - rigid.fy)),
+                    np.max(np.abs(stiff.mz - rigid.mz)) / A) / MU_FZ)
+    return CaseResult("elastic: very stiff carcass equals the rigid solver", err, None,
+                      err <= 1e-6, f"max difference {err:.1e} of mu F_z (c_y 1e12 N/m)")
+
+
+@case("elastic: yaw twist, steady all-stick (exact)")
+def yaw_twist(sizes: Sequence[int]) -> CaseResult:
+    """psi = t M / (c_psi - M), F_y = t C c_psi / (c_psi - M) with the grid sums
+    C = k_b sum (a - x_i) dx and M = k_b sum (a - x_i) x_i dx."""
+    nx, c_psi = sizes[-1], 0.5
+    t = _steady(nx, f'model = "elastic"\nyaw_stiffness = "{c_psi} N*m/rad"')
+    dx = 2 * A / nx
+    x = -A + (np.arange(nx) + 0.5) * dx
+    c, m = KB * np.sum(A - x) * dx, KB * np.sum((A - x) * x) * dx
+    tan_a = math.tan(math.radians(1.0))
+    err = abs(t.fy[0] / (tan_a * c * c_psi / (c_psi - m)) - 1)
+    ok = err <= 3e-8                # the carcass iteration stops at 1e-12 m over 2a
+    return CaseResult("elastic: yaw twist, steady all-stick (exact)", err, None, ok,
+                      f"F_y {t.fy[0]:.6g} N vs {tan_a * c * c_psi / (c_psi - m):.6g} N "
+                      f"(rigid {2 * KB * A**2 * tan_a:.6g} N)")
+
+
+@case("elastic: lateral shift relaxation length")
+def relaxation(sizes: Sequence[int]) -> CaseResult:
+    c = 2e4
+    want = relaxation_length(c)
+    f_ss = KB * 2 * A**2 * math.tan(math.radians(1.0))
+    errors = []
+    for nx in sizes:
+        tests = ('[[test]]\nname = "t"\nkind = "transient"\nspeed = "3.7 km/h"\n'
+                 'load = "65 N"\ndistance = "40 mm"\nslip_angle = "1 deg"\nslip_ratio = 0.0\n')
+        t = _run(scenario_text(nx, tests, friction=STICK, pressure='"uniform"',
+                               carcass=f'model = "elastic"\nlateral_stiffness = "{c} N/m"'))
+        i1, i2 = np.searchsorted(t.distance, [0.02, 0.03])
+        rate = math.log((f_ss - t.fy[i1]) / (f_ss - t.fy[i2])) / (t.distance[i2] - t.distance[i1])
+        errors.append(abs(1 / rate / want - 1))
+    ok = errors[-1] <= 0.02 and all(e1 < e0 for e0, e1 in zip(errors, errors[1:], strict=False))
+    return CaseResult("elastic: lateral shift relaxation length", errors[-1], _order(errors), ok,
+                      f"L = {want * 1e3:.3f} mm by hand (C/c = {2 * KB * A**2 / c * 1e3:.3f} mm);"
+                      " relative errors " + ", ".join(f"{e:.1e}" for e in errors))
+
+
+@case("elastic: stretched string, steady all-stick")
+def string(sizes: Sequence[int]) -> CaseResult:
+    S, kw = 50.0, 1e6
+    want = string_steady_force(S, kw, math.radians(1.0))
+    errors = []
+    for nx in sizes:
+        t = _steady(nx, f'model = "elastic"\nstring_tension = "{S} N"\n'
+                        f'string_foundation = "{kw} N/m^2"')
+        errors.append(abs(t.fy[0] / want - 1))
+    ok = errors[-1] <= 1e-4 and all(e1 < e0 for e0, e1 in zip(errors, errors[1:], strict=False))
+    return CaseResult("elastic: stretched string, steady all-stick", errors[-1], _order(errors),
+                      ok, f"F_y {want:.6g} N from the ODE (rigid "
+                      f"{2 * KB * A**2 * math.tan(math.radians(1.0)):.6g} N); relative errors "
+                      + ", ".join(f"{e:.1e}" for e in errors))
