@@ -201,7 +201,7 @@ def _tridiag(lower, diag, upper, rhs, out, scratch):
         out[i] -= scratch[i] * out[i + 1]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
                     params, friction, carcass, cstate, drive, work, colq, rows, tri, out, eout):
     n_y, n_x = ex.shape
@@ -277,7 +277,7 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
                       params, friction, c_x, c_y, spin, dt, qscale, u, v, psi, w, u0, v0, p0,
                       w0, ratio, use_w, work, colq, rows, tri, carcass, use_u, use_v, use_p)
         # commit the bristles evaluated with the accepted carcass (u, v, psi, w)
-        for j in prange(n_y):
+        for j in range(n_y):
             for i in range(n_x):
                 k = i + k0
                 if k >= n_x:
