@@ -15,19 +15,6 @@ KB, A, MU_FZ = 7.6e6, 3.7e-3, 1.2 * 65.0
 STICK = 'law = "coulomb"\nmu = 5.0'
 
 
-def steady(nx, carcass, alpha='"1 deg"', ny=1, friction=STICK, pressure='"uniform"',
-           machine='kind = "flat"', extra="", tolerance=1e-9):
-    tests = ('[[test]]\nname = "t"\nspeed = "3.7 km/h"\nload = "65 N"\n'
-             f'slip_angle = {alpha}\nslip_ratio = 0.0\n{extra}')
-    text = scenario_text(nx, tests, ny=ny, friction=friction, pressure=pressure,
-                         machine=machine, carcass=carcass)
-    text = text.replace("[[test]]", f"[steady_state]\ntolerance = {tolerance}\n"
-                                    "max_passes = 200\n\n[[test]]", 1)
-    result = treadsim.solve(treadsim.loads_scenario(text))
-    assert result.success, result.message
-    return result.tests[0]
-
-
 def transient(nx, carcass, distance="60 mm", alpha="1 deg", friction=STICK,
               pressure='"uniform"', tread_extra=""):
     tests = ('[[test]]\nname = "t"\nkind = "transient"\nspeed = "3.7 km/h"\nload = "65 N"\n'
