@@ -23,6 +23,8 @@ Arguments of :func:`advance_rigid` (all float64 unless noted):
   out         (n_steps, N_OUT)      totals after each step, overwritten
 """
 
+import math
+
 from numba import njit, prange
 
 from .contact import update_bristle
@@ -32,6 +34,8 @@ from .layout import (
     D_DT,
     D_QSCALE,
     D_SPIN,
+    F_COULOMB,
+    F_STATIC_KINETIC,
     N_OUT,
     O_FX,
     O_FY,
@@ -55,9 +59,17 @@ def advance_rigid(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params, f
                   drive, row_out, out):
     n_y, n_x = ex.shape
     n_steps = drive.shape[0]
+    law = int(friction[0])
+    fast = ((law == F_COULOMB or law == F_STATIC_KINETIC) and params[P_KX] == params[P_KY]
+            and params[P_CX] == 0.0 and params[P_CY] == 0.0)
+    mu_slide = friction[1] if law == F_COULOMB else friction[2] if fast else 0.0
     for j in prange(n_y):
-        _advance_row(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j], params,
-                     friction, drive, row_out)
+        if fast:
+            _advance_row_coulomb(j, ex, ey, sliding, phase, x, y[j], qz, entry[j],
+                                 entry_frac[j], params, mu_slide, drive, row_out)
+        else:
+            _advance_row(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j],
+                         params, friction, drive, row_out)
     for n in range(n_steps):
         for c in range(N_OUT):
             total = 0.0
@@ -117,6 +129,109 @@ def _advance_row(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params, 
             fx += tx
             fy += ty
             mz += x[i] * ty - yj * tx
+        row_out[n, j, O_FX] = fx * da
+        row_out[n, j, O_FY] = fy * da
+        row_out[n, j, O_MZ] = mz * da
+        row_out[n, j, O_STICK_AREA] = stick * da
+        row_out[n, j, O_LOADED_AREA] = loaded * da
+        row_out[n, j, O_POWER] = power * da
+
+
+@njit(cache=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
+def _advance_row_coulomb(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params,
+                         mu_slide, drive, row_out):
+    """:func:`_advance_row` for a sliding coefficient independent of speed (coulomb,
+    static-kinetic), isotropic stiffness and no damping: the sliding bristle is the radial
+    return ``e = e_trial mu q / (k |e_trial|)``, ``v = (|e_trial| - mu q / k) / dt``.
+    Branch-free over the cells behind the entry cell so that the loop vectorises; the
+    sums may be reassociated (results differ from :func:`_advance_row` by rounding)."""
+    n_x = ex.shape[1]
+    k, dxc, da = params[P_KY], params[P_DX], params[P_DA]
+    inv_k = 1.0 / k
+    mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
+    for n in range(drive.shape[0]):
+        c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
+        qscale = drive[n, D_QSCALE] * inv_k        # q / k: a deflection per unit pressure
+        vsx = c_x + spin * yj
+        k0 = (phase + n + 1) % n_x
+        fx = fy = mz = stick = loaded = power = 0.0
+        # cells behind the entry cell, in two contiguous runs of the ring buffer
+        for seg in range(2):
+            lo = 0 if seg == 0 else n_x - k0
+            hi = n_x - k0 if seg == 0 else n_x
+            off = k0 if seg == 0 else k0 - n_x
+            hi = min(hi, entry_j)
+            for i in range(lo, hi):
+                s = i + off
+                qk = qz[j, i] * qscale
+                inside = qk > 0.0
+                was = sliding[j, s] == 1
+                vsy = c_y - spin * (x[i] + 0.5 * dxc)
+                etx = ex[j, s] - vsx * dt
+                ety = ey[j, s] - vsy * dt
+                e2 = etx * etx + ety * ety
+                bound = (mu_restick if was else mu_stick) * qk
+                slides = e2 > bound * bound
+                emag = math.sqrt(e2)
+                lim = mu_slide * qk
+                r = lim / emag if slides else 1.0
+                r = r if inside else 0.0
+                enx = etx * r
+                eny = ety * r
+                ex[j, s] = enx
+                ey[j, s] = eny
+                sliding[j, s] = 1 if (slides and inside) else 0
+                tx = k * enx
+                ty = k * eny
+                fx += tx
+                fy += ty
+                mz += x[i] * ty                  # - y_j F_x is added after the loop
+                stick += 1.0 if (inside and not slides) else 0.0
+                loaded += 1.0 if inside else 0.0
+                power += (lim * (emag - lim)) if (slides and inside) else 0.0
+        mz -= yj * fx
+        power *= k / dt
+        # cells in front of the entry cell carry no bristle in contact
+        for i in range(max(entry_j + 1, 0), n_x):
+            s = i + k0
+            if s >= n_x:
+                s -= n_x
+            ex[j, s] = 0.0
+            ey[j, s] = 0.0
+            sliding[j, s] = 0
+        if entry_j >= 0:                # the entering bristle: general path, part step
+            i = entry_j
+            s = i + k0
+            if s >= n_x:
+                s -= n_x
+            q = qz[j, i] * drive[n, D_QSCALE]
+            if q > 0.0:
+                h = frac_j * dt
+                vsy = c_y - spin * (x[i] + 0.5 * frac_j * dxc)
+                etx = -vsx * h
+                ety = -vsy * h
+                e2 = etx * etx + ety * ety
+                lim0 = mu_stick * q * inv_k
+                loaded += 1.0
+                if e2 <= lim0 * lim0:
+                    r = 1.0
+                    sliding[j, s] = 0
+                    stick += 1.0
+                else:
+                    emag = math.sqrt(e2)
+                    lim = mu_slide * q * inv_k
+                    r = lim / emag
+                    sliding[j, s] = 1
+                    power += k * lim * (emag - lim) / h
+                ex[j, s] = etx * r
+                ey[j, s] = ety * r
+                fx += k * etx * r
+                fy += k * ety * r
+                mz += x[i] * k * ety * r - yj * k * etx * r
+            else:
+                ex[j, s] = 0.0
+                ey[j, s] = 0.0
+                sliding[j, s] = 0
         row_out[n, j, O_FX] = fx * da
         row_out[n, j, O_FY] = fy * da
         row_out[n, j, O_MZ] = mz * da
