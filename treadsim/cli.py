@@ -77,6 +77,9 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument("-o", "--output", type=Path, metavar="DIR",
                       help="folder for the plots; default: <results stem>_plots")
     plot.set_defaults(func=_plot)
+
+    from . import cli_analysis
+    cli_analysis.add_commands(sub)
     return p
 
 
