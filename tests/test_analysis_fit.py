@@ -142,6 +142,20 @@ def test_values_and_uncertainties_equal_a_direct_least_squares_on_the_closed_for
     assert fit.residual_rms == pytest.approx(math.sqrt(np.mean(r**2)), rel=1e-6)
 
 
+def test_weights_scale_the_residuals_but_not_the_values_or_uncertainties(lat_a, fit_kb_mu):
+    _, _, _, noise = _truth(lat_a)
+    fit = fit_scenario(SCEN / "lat100_compound_A.toml", lat_a, "alpha-sweep",
+                       ["tread.kb", "friction.mu"], sigma=noise)
+    for p, q in zip(fit.params, fit_kb_mu.params, strict=True):
+        assert p.value == pytest.approx(q.value, rel=1e-6)
+        assert p.stderr == pytest.approx(q.stderr, rel=1e-4)
+    assert fit.residual_sd == pytest.approx(fit_kb_mu.residual_sd / noise, rel=1e-6)
+    assert fit.curves[0].sigma == noise
+    with pytest.raises(ScenarioError, match="one value per curve"):
+        fit_scenario(SCEN / "lat100_compound_A.toml", lat_a, "alpha-sweep", ["friction.mu"],
+                     sigma=[1.0, 2.0])
+
+
 def test_fitted_scenario_runs_as_is_and_reproduces_the_data_within_the_noise(lat_a, fit_kb_mu, tmp_path):
     _, _, _, noise = _truth(lat_a)
     fit = fit_kb_mu
@@ -308,11 +322,12 @@ def test_bristle_fit_of_exponential_friction_recovers_its_parameters(tmp_path):
                            threads=1).test("sweep")
     curve = _write_curve(tmp_path, np.degrees(truth.slip_angle), truth.fy, load="65 N",
                          speed="10 km/h")
-    fit = fit_scenario(tmp_path / "truth.toml", curve, "sweep",
+    start = text.replace("mu_static = 1.1", "mu_static = 1.0").replace(
+        "mu_kinetic = 0.8", "mu_kinetic = 0.7").replace('v_c = "0.5 m/s"', 'v_c = "0.8 m/s"')
+    (tmp_path / "start.toml").write_text(start, encoding="utf-8")
+    fit = fit_scenario(tmp_path / "start.toml", curve, "sweep",
                        ["friction.mu_static", "friction.mu_kinetic", "friction.v_c"],
-                       method="bristle",
-                       initial={"friction.mu_static": 1.0, "friction.mu_kinetic": 0.7,
-                                "friction.v_c": 0.8}, threads=1)
+                       method="bristle", threads=1)
     assert fit.warm_start is None          # the closed form cannot honour this law
     assert fit.param("friction.mu_static").value == pytest.approx(1.1, rel=1e-6)
     assert fit.param("friction.mu_kinetic").value == pytest.approx(0.8, rel=1e-6)

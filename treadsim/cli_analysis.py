@@ -334,13 +334,14 @@ def _compare_modalities(args: argparse.Namespace, alpha, kappa) -> None:
     header = (f"{'sigma':>8} {'Fy_alpha':>10} {'Fx_kappa':>10} {'stat_a':>7} {'stat_k':>7} "
               f"{'ratio':>7} {'Vs_a':>7} {'Vs_k':>7}")
     print(header + "   (forces N, shares -, slip speeds km/h)")
-    for s in _report_sigmas(cmp.sigma):
-        j = int(np.argmin(np.abs(cmp.sigma - s)))
-        vals = [cmp.sigma[j], cmp.force_alpha[j], cmp.force_kappa[j]]
+    rep = compare_modalities(alpha, kappa, branch=args.branch,
+                             sigma=_report_sigmas(cmp.sigma))
+    for j in range(rep.sigma.size):
+        vals = [rep.sigma[j], rep.force_alpha[j], rep.force_kappa[j]]
         shares = [None if v is None else v[j] for v in
-                  (cmp.stationary_alpha, cmp.stationary_kappa, cmp.stationary_ratio)]
+                  (rep.stationary_alpha, rep.stationary_kappa, rep.stationary_ratio)]
         speeds = [None if v is None else v[j] * 3.6 for v in
-                  (cmp.slip_speed_alpha, cmp.slip_speed_kappa)]
+                  (rep.slip_speed_alpha, rep.slip_speed_kappa)]
         print(f"{vals[0]:>8.4f} {vals[1]:>10.4g} {vals[2]:>10.4g} "
               + " ".join(_fmt(v, 7, ".3f") for v in shares) + " "
               + " ".join(_fmt(v, 7, ".3g") for v in speeds))
@@ -363,10 +364,12 @@ def _compare_modalities(args: argparse.Namespace, alpha, kappa) -> None:
 
 
 def _report_sigmas(sigma: np.ndarray) -> list[float]:
+    """Round theoretical slips inside the compared range (and its end)."""
     hi = float(np.max(np.abs(sigma)))
-    sign = 1.0 if sigma[-1] >= sigma[0] and sigma[-1] > 0 else -1.0
+    lo = float(np.min(np.abs(sigma)))
+    sign = 1.0 if sigma[-1] > 0 or sigma[0] > 0 else -1.0
     steps = [0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0]
-    return [sign * s for s in steps if s <= hi + 1e-12] or [float(sigma[-1])]
+    return [sign * s for s in steps if lo <= s < hi] + [sign * hi]
 
 
 def _equal_slip_speed(args: argparse.Namespace, alpha) -> None:

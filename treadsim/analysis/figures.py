@@ -72,10 +72,11 @@ def fit_figure(fit: FitResult) -> Figure:
                       f"{c.curve.speed * 3.6:.3g} km/h", fontsize=9)
         top.grid(alpha=0.3)
         if j == 0:
-            lines = [p.text() for p in fit.params]
-            top.legend(title="\n".join(f"{p.name} = {t}" for p, t in zip(fit.params, lines,
-                                                                            strict=True)),
-                       fontsize=8, title_fontsize=7, loc="lower right")
+            lines = [f"{p.name} = {p.text()}" for p in fit.params]
+            lines += [d.text() for d in fit.derived]
+            lines.append(f"RMS {fit.residual_rms:.3g} N")
+            top.legend(title="\n".join(lines), fontsize=8, title_fontsize=7,
+                       loc="lower right")
         sd = c.sigma * fit.residual_sd if c.sigma else fit.residual_sd
         bottom.axhspan(-2 * sd, 2 * sd, color="0.9", label=r"$\pm 2s$")
         bottom.plot(x, c.residuals, ".", ms=3, color="0.3")
@@ -184,6 +185,7 @@ def ranking_figure(rc: RankComparison) -> Figure:
         b1, b0 = np.polyfit(x, y, 1)
         xs = np.linspace(x.min(), x.max(), 2)
         ax.plot(xs, b0 + b1 * xs, color="0.5", lw=1, ls="--", label="least-squares line")
+    ax.margins(0.12)
     ax.set_xlabel(rc.x_label)
     ax.set_ylabel(rc.y_label)
     ax.set_title("compound (rank x / rank y)", fontsize=9)

@@ -351,7 +351,7 @@ def fit_scenario(scenario: Scenario | str | Path, curves: MeasuredCurve | Sequen
         grid: ``(nx, ny)`` for the bristle evaluations (default: the scenario's grid).
             The fitted scenario keeps the base grid.
         warm_start: start a bristle fit from the closed-form fit (when the closed form
-            can honour the scenario).
+            can honour the scenario and no ``initial`` is given).
         diff_step: relative finite-difference step (default: scipy's for the closed
             form, 1e-3 for the bristle solver, whose forces are only piecewise smooth
             in the parameters on a finite grid).
@@ -411,7 +411,7 @@ def _fit(scenario: Scenario | str | Path, curves: MeasuredCurve | Sequence[Measu
             start = {p.name: p.value for p in warm.params}
             log.info("bristle fit warm-started from the closed form: %s",
                      ", ".join(f"{p.name} = {p.text()}" for p in warm.params))
-        except ScenarioError as err:
+        except TreadsimError as err:
             log.info("no closed-form warm start (%s); starting from the base values", err)
 
     specs = [_param_spec(data, n, start.get(n), (bounds or {}).get(n), log_params)
@@ -697,8 +697,6 @@ def _param_spec(data: dict[str, Any], name: str, start: float | None,
         hi = math.log(hi_v / value) if math.isfinite(hi_v) else math.inf
     else:
         lo, hi = lo_v / scale - 1.0, hi_v / scale - 1.0
-    if value == hi_v:
-        hi = hi + 1e-12 if use_log else hi
     return _Param(name=name, path=path, unit=unit, initial=value, si_per_unit=si_per_unit,
                   log=use_log, scale=scale, lo=lo, hi=hi, si_unit=si_unit)
 
