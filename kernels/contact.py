@@ -18,29 +18,37 @@ from .friction import mu_and_slope
 from .layout import F_COULOMB, F_STATIC_KINETIC
 
 MAX_ITER = 100
-REL_TOL = 1e-14
+REL_TOL = 1e-12
+"""Converged when a Newton step moves v by less than REL_TOL |e_star| / D_min."""
 
 
 @njit(cache=True, inline="always")
-def sliding_speed(esx, esy, dx_, dy_, qz, friction):
+def sliding_speed(esx, esy, dx_, dy_, qz, friction, v_guess=0.0):
     """Sliding speed v [m/s] and mu(v) of a bristle whose stuck stress (esx, esy) exceeds
-    the friction bound; ``dx_``, ``dy_`` are D_x, D_y. Returns (v, mu)."""
+    the friction bound; ``dx_``, ``dy_`` are D_x, D_y. ``v_guess`` > 0 starts the Newton
+    iteration instead of the constant-mu estimate: where the problem is well-posed the
+    root is unique and does not depend on it beyond the tolerance; where it is not (falling
+    friction, too little damping), it picks the root. The grid kernels use the default so
+    that kernel and NumPy twin agree in every case. Returns (v, mu)."""
     e = math.sqrt(esx * esx + esy * esy)
     law = int(friction[0])
     if dx_ == dy_:
         if law == F_COULOMB or law == F_STATIC_KINETIC:
             mu, _ = mu_and_slope(1.0, friction)
             return (e - mu * qz) / dx_, mu
-        return _isotropic(e, dx_, qz, friction)
-    return _anisotropic(esx, esy, dx_, dy_, qz, friction)
+        return _isotropic(e, dx_, qz, friction, v_guess)
+    return _anisotropic(esx, esy, dx_, dy_, qz, friction, v_guess)
 
 
 @njit(cache=True)
-def _isotropic(e, d, qz, friction):
+def _isotropic(e, d, qz, friction, v_guess):
     """Root of g(v) = d v + mu(v) q_z - |e_star|."""
     lo, hi = 0.0, e / d
+    tol = REL_TOL * hi
     mu_lo, _ = mu_and_slope(1e-300, friction)
     v = min(max((e - mu_lo * qz) / d, 0.5 * hi * 1e-12), hi)
+    if 0.0 < v_guess < hi:
+        v = v_guess
     mu = mu_lo
     for _ in range(MAX_ITER):
         mu, slope = mu_and_slope(v, friction)
@@ -54,22 +62,23 @@ def _isotropic(e, d, qz, friction):
         v_new = v - g / gp if step_ok else 0.5 * (lo + hi)
         if not (lo < v_new < hi):
             v_new = 0.5 * (lo + hi)
-        if abs(v_new - v) <= REL_TOL * hi or hi - lo <= REL_TOL * hi:
-            v = v_new
-            break
+        if abs(v_new - v) <= tol or hi - lo <= tol:
+            break               # v and its mu: within tol of the root
         v = v_new
-    mu, _ = mu_and_slope(v, friction)
     return v, mu
 
 
 @njit(cache=True)
-def _anisotropic(esx, esy, dx_, dy_, qz, friction):
+def _anisotropic(esx, esy, dx_, dy_, qz, friction, v_guess):
     """Root of h(v) = sum (e*_i / (D_i v + m))^2 - 1 (decreasing where well-posed)."""
     e = math.sqrt(esx * esx + esy * esy)
     lo, hi = 0.0, e / min(dx_, dy_)
+    tol = REL_TOL * hi
     mu_lo, _ = mu_and_slope(1e-300, friction)
     # start from the isotropic estimate with the mean damping
     v = min(max((e - mu_lo * qz) / (0.5 * (dx_ + dy_)), 1e-12 * hi), hi)
+    if 0.0 < v_guess < hi:
+        v = v_guess
     for _ in range(MAX_ITER):
         mu, slope = mu_and_slope(v, friction)
         m = mu * qz
@@ -85,17 +94,15 @@ def _anisotropic(esx, esy, dx_, dy_, qz, friction):
         v_new = v - h / hp if hp < 0.0 else 0.5 * (lo + hi)
         if not (lo < v_new < hi):
             v_new = 0.5 * (lo + hi)
-        if abs(v_new - v) <= REL_TOL * hi or hi - lo <= REL_TOL * hi:
-            v = v_new
-            break
+        if abs(v_new - v) <= tol or hi - lo <= tol:
+            break               # v and its mu: within tol of the root
         v = v_new
-    mu, _ = mu_and_slope(v, friction)
     return v, mu
 
 
 @njit(cache=True, inline="always")
 def update_bristle(eox, eoy, vsx, vsy, ddx, ddy, h, inv_h, q, kx, ky, cx, cy, mu_bound,
-                   friction):
+                   friction, v_guess=0.0):
     """One bristle over one step of duration h [s].
 
     The base slips by ``V_s h`` under the tip and the carcass moves the base by
@@ -104,8 +111,9 @@ def update_bristle(eox, eoy, vsx, vsy, ddx, ddy, h, inv_h, q, kx, ky, cx, cy, mu
     ``e_star = K e_trial - C (V_s + dd / h)`` (``inv_h = 1/h``). Sticks while
     ``|e_star| <= mu_bound q``, else slides at the speed of :func:`sliding_speed`.
 
-    Returns ``(ex_new, ey_new, tau_x, tau_y, slides, power)`` with the stress tau [Pa]
-    and the frictional power per unit area [W/m^2].
+    Returns ``(ex_new, ey_new, tau_x, tau_y, slides, power, v)`` with the stress tau
+    [Pa], the frictional power per unit area [W/m^2] and the sliding speed v [m/s] (0 when
+    stuck); ``v_guess`` starts the sliding-speed iteration.
     """
     etx = eox - vsx * h - ddx
     ety = eoy - vsy * h - ddy
@@ -113,12 +121,12 @@ def update_bristle(eox, eoy, vsx, vsy, ddx, ddy, h, inv_h, q, kx, ky, cx, cy, mu
     esy = ky * ety - cy * (vsy + ddy * inv_h)
     bound = mu_bound * q
     if esx * esx + esy * esy <= bound * bound:
-        return etx, ety, esx, esy, False, 0.0
+        return etx, ety, esx, esy, False, 0.0, 0.0
     dx_ = kx * h + cx
     dy_ = ky * h + cy
-    v, mu = sliding_speed(esx, esy, dx_, dy_, q, friction)
+    v, mu = sliding_speed(esx, esy, dx_, dy_, q, friction, v_guess)
     m = mu * q
     ax = dx_ * v + m
     ay = dy_ * v + m
     return (etx - v * esx / ax * h, ety - v * esy / ay * h, m * esx / ax, m * esy / ay,
-            True, m * v)
+            True, m * v, v)

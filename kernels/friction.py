@@ -23,7 +23,12 @@ def mu_and_slope(v, friction):
     if law == F_EXPONENTIAL:
         mu_s, mu_k, v_c, n = friction[1], friction[2], friction[3], friction[4]
         r = v / v_c
-        rn = r**n
+        if n == 1.0:
+            rn = r
+        elif n == 2.0:
+            rn = r * r
+        else:
+            rn = math.exp(n * math.log(r)) if r > 0.0 else 0.0
         ex = math.exp(-rn)
         slope = -(mu_s - mu_k) * ex * n * rn / v if v > 0.0 else 0.0
         return mu_k + (mu_s - mu_k) * ex, slope

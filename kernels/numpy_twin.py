@@ -34,7 +34,7 @@ from .layout import (
 )
 
 MAX_ITER = 100
-REL_TOL = 1e-14
+REL_TOL = 1e-12
 
 
 def mu_and_slope_numpy(v, friction):
@@ -85,6 +85,7 @@ def sliding_speed_numpy(esx, esy, dx_, dy_, qz, friction):
         return (e - mu * qz) / dx_, np.full_like(e, mu)
     isotropic = dx_ == dy_
     hi = e / (dx_ if isotropic else min(dx_, dy_))
+    tol = REL_TOL * hi
     lo = np.zeros_like(e)
     mu_lo = float(mu_and_slope_numpy(np.array(1e-300), friction)[0])
     d0 = dx_ if isotropic else 0.5 * (dx_ + dy_)
@@ -114,8 +115,8 @@ def sliding_speed_numpy(esx, esy, dx_, dy_, qz, friction):
         lo_n = np.where(active & ~pos, v, lo)
         v_new = np.where(ok, newton, 0.5 * (lo_n + hi_n))
         v_new = np.where((lo_n < v_new) & (v_new < hi_n), v_new, 0.5 * (lo_n + hi_n))
-        done = (np.abs(v_new - v) <= REL_TOL * hi_n) | (hi_n - lo_n <= REL_TOL * hi_n)
-        v = np.where(active, v_new, v)
+        done = (np.abs(v_new - v) <= tol) | (hi_n - lo_n <= tol)
+        v = np.where(active & ~done, v_new, v)     # converged: keep the evaluated v
         hi, lo = hi_n, lo_n
         active &= ~done
     mu, _ = mu_and_slope_numpy(v, friction)
