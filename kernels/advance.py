@@ -63,19 +63,35 @@ def advance_rigid(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params, f
     fast = ((law == F_COULOMB or law == F_STATIC_KINETIC) and params[P_KX] == params[P_KY]
             and params[P_CX] == 0.0 and params[P_CY] == 0.0)
     mu_slide = friction[1] if law == F_COULOMB else friction[2] if fast else 0.0
-    for j in prange(n_y):
-        if fast:
-            _advance_row_coulomb(j, ex, ey, sliding, phase, x, y[j], qz, entry[j],
-                                 entry_frac[j], params, mu_slide, drive, row_out)
-        else:
-            _advance_row(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j],
-                         params, friction, drive, row_out)
+    if n_y * n_x >= PARALLEL_MIN_CELLS and n_y > 1:
+        for j in prange(n_y):
+            _row(j, fast, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
+                 friction, mu_slide, drive, row_out)
+    else:   # small grids: starting threads costs more than it saves (and worse when busy)
+        for j in range(n_y):
+            _row(j, fast, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
+                 friction, mu_slide, drive, row_out)
     for n in range(n_steps):
         for c in range(N_OUT):
             total = 0.0
             for j in range(n_y):
                 total += row_out[n, j, c]
             out[n, c] = total
+
+
+PARALLEL_MIN_CELLS = 4000
+"""Grids with fewer bristles run their rows on one thread."""
+
+
+@njit(cache=True, inline="always")
+def _row(j, fast, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params, friction,
+         mu_slide, drive, row_out):
+    if fast:
+        _advance_row_coulomb(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j],
+                             params, mu_slide, drive, row_out)
+    else:
+        _advance_row(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j], params,
+                     friction, drive, row_out)
 
 
 @njit(cache=True)
