@@ -96,24 +96,45 @@ def yaw_twist(sizes: Sequence[int]) -> CaseResult:
                       f"(rigid {2 * KB * A**2 * tan_a:.6g} N)")
 
 
-@case("elastic: lateral shift relaxation length")
+def _decay_length(t, force: np.ndarray, steady: float) -> float:
+    """1 / (log-slope of steady - F between 20 and 30 mm of rolled distance)."""
+    i1, i2 = np.searchsorted(t.distance, [0.02, 0.03])
+    rate = math.log((steady - force[i1]) / (steady - force[i2])) / (t.distance[i2]
+                                                                    - t.distance[i1])
+    return 1.0 / rate
+
+
+@case("elastic: relaxation length of the shift modes")
 def relaxation(sizes: Sequence[int]) -> CaseResult:
-    c = 2e4
-    want = relaxation_length(c)
-    f_ss = KB * 2 * A**2 * math.tan(math.radians(1.0))
-    errors = []
+    """A step of slip from the undeformed state, all stick: the steady state is the rigid
+    brush's, reached as exp(-s/L) with L from ``L (exp(2a/L) - 1) - 2a = c / k_b``, for the
+    lateral (side slip) and the longitudinal (slip ratio) shift."""
+    tan_a = math.tan(math.radians(1.0))
+    want = relaxation_length(2e4)
+    modes = {"lateral": ('lateral_stiffness = "2e4 N/m"', 'slip_angle = "1 deg"\n'
+                         'slip_ratio = 0.0', "fy", KB * 2 * A**2 * tan_a),
+             "longitudinal": ('longitudinal_stiffness = "2e4 N/m"', "slip_ratio = 0.01", "fx",
+                              KB * 2 * A**2 * 0.01 / 1.01)}
+    errors: dict[str, list[float]] = {name: [] for name in modes}
     for nx in sizes:
-        tests = ('[[test]]\nname = "t"\nkind = "transient"\nspeed = "3.7 km/h"\n'
-                 'load = "65 N"\ndistance = "40 mm"\nslip_angle = "1 deg"\nslip_ratio = 0.0\n')
-        t = _run(scenario_text(nx, tests, friction=STICK, pressure='"uniform"',
-                               carcass=f'model = "elastic"\nlateral_stiffness = "{c} N/m"'))
-        i1, i2 = np.searchsorted(t.distance, [0.02, 0.03])
-        rate = math.log((f_ss - t.fy[i1]) / (f_ss - t.fy[i2])) / (t.distance[i2] - t.distance[i1])
-        errors.append(abs(1 / rate / want - 1))
-    ok = errors[-1] <= 0.02 and all(e1 < e0 for e0, e1 in zip(errors, errors[1:], strict=False))
-    return CaseResult("elastic: lateral shift relaxation length", errors[-1], _order(errors), ok,
-                      f"L = {want * 1e3:.3f} mm by hand (C/c = {2 * KB * A**2 / c * 1e3:.3f} mm);"
-                      " relative errors " + ", ".join(f"{e:.1e}" for e in errors))
+        for name, (carcass, slip, attr, steady) in modes.items():
+            t = _transient(nx, carcass, slip)
+            errors[name].append(abs(_decay_length(t, getattr(t, attr), steady) / want - 1))
+    worst = max(e[-1] for e in errors.values())
+    ok = worst <= 0.02 and all(all(e1 < e0 for e0, e1 in zip(e, e[1:], strict=False))
+                               for e in errors.values())
+    return CaseResult("elastic: relaxation length of the shift modes", worst,
+                      _order(errors["lateral"]), ok,
+                      f"L = {want * 1e3:.3f} mm by hand (C/c = {2 * KB * A**2 / 2e4 * 1e3:.3f} "
+                      "mm); relative errors " + "; ".join(
+                          f"{k} " + ", ".join(f"{x:.1e}" for x in v) for k, v in errors.items()))
+
+
+def _transient(nx: int, carcass: str, slip: str):
+    tests = ('[[test]]\nname = "t"\nkind = "transient"\nspeed = "3.7 km/h"\n'
+             f'load = "65 N"\ndistance = "40 mm"\n{slip}\n')
+    return _run(scenario_text(nx, tests, friction=STICK, pressure='"uniform"',
+                              carcass=f'model = "elastic"\n{carcass}'))
 
 
 @case("elastic: stretched string, steady all-stick")
