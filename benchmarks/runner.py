@@ -1,0 +1,266 @@
+"""``python -m benchmarks``: measure, print the table, write the JSON.
+
+Sections: compile (first call in fresh processes), kernels (rigid coulomb and
+exponential, Numba at 1 and 2 threads and the NumPy twin), hardware (operation count and
+this machine's rates), closed-form, end-to-end (``treadsim run``), memory.
+``--quick`` runs kernels at 200x50 and 400x100, hardware and closed-form, with smaller
+time budgets. The machine is shared: every figure is a median over repeats with its
+spread (max - min) / median, and each kernel entry has ``cpu_share`` (CPU time over
+wall time x threads; well below 1 = descheduled by other work).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+FULL_GRIDS = [(100, 10), (200, 50), (400, 100), (1000, 200)]
+QUICK_GRIDS = [(200, 50), (400, 100)]
+LAWS = ("coulomb", "exponential")
+SECTIONS = ("compile", "kernels", "hardware", "closed-form", "end-to-end", "memory")
+QUICK_SECTIONS = ("kernels", "hardware", "closed-form")
+DEFAULT_JSON = Path(__file__).resolve().parent / "results" / "latest.json"
+BUDGETS = {  # seconds: one Numba call at 1 thread, one Numba measurement, one twin grid
+    "full": {"call": 2.5, "measure": 6.0, "twin": 5.0},
+    "quick": {"call": 0.8, "measure": 2.0, "twin": 1.5},
+}
+SCHEMA = "treadsim-benchmarks/1"
+
+
+def _grid(text: str) -> tuple[int, int]:
+    nx, ny = text.lower().split("x")
+    return int(nx), int(ny)
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.split("\n")[0])
+    p.add_argument("--quick", action="store_true", help="reduced set in under a minute")
+    p.add_argument("--json", type=Path, default=DEFAULT_JSON, metavar="PATH",
+                   help="results file (default benchmarks/results/latest.json)")
+    p.add_argument("--grids", type=lambda s: [_grid(g) for g in s.split(",")],
+                   help="kernel grids, e.g. 200x50,400x100 (default: 4 grids; quick: 2)")
+    p.add_argument("--laws", type=lambda s: s.split(","), default=list(LAWS),
+                   help="friction laws: coulomb,exponential")
+    p.add_argument("--sections", type=lambda s: s.split(","),
+                   help=f"comma list of {', '.join(SECTIONS)} (default: all; quick: "
+                        f"{', '.join(QUICK_SECTIONS)})")
+    p.add_argument("--no-numpy", action="store_true", help="skip the NumPy twin")
+    p.add_argument("--kernels-rev", metavar="REV",
+                   help="benchmark the kernels of git revision REV (exported to a temporary "
+                        "package that shadows the working tree's kernels/; treadsim itself "
+                        "is the working tree's) instead of the working tree's kernels/")
+    p.add_argument("--wait-idle", type=float, default=0.0, metavar="S",
+                   help="wait up to S seconds in all (half of it at the start, up to 20 s "
+                        "before each kernel grid) for other processes to use < 0.3 cores "
+                        "(the machine is shared); the load found is recorded")
+    args = p.parse_args(argv)
+    mode = "quick" if args.quick else "full"
+    args.mode = mode
+    args.grids = args.grids or (QUICK_GRIDS if args.quick else FULL_GRIDS)
+    args.sections = args.sections or list(QUICK_SECTIONS if args.quick else SECTIONS)
+    bad = set(args.sections) - set(SECTIONS)
+    if bad:
+        p.error(f"unknown sections {sorted(bad)}; choose from {', '.join(SECTIONS)}")
+    bad = set(args.laws) - set(LAWS)
+    if bad:
+        p.error(f"unknown laws {sorted(bad)}; choose from {', '.join(LAWS)}")
+    return args
+
+
+def run(argv: list[str] | None = None) -> dict:
+    args = parse_args(argv)
+    t_start = time.perf_counter()
+    tmp_obj = tempfile.TemporaryDirectory(prefix="treadsim-bench-")
+    tmp = Path(tmp_obj.name)
+    results: dict = {"schema": SCHEMA, "mode": args.mode, "json_path": str(args.json),
+                     "sections": args.sections, "budgets_s": BUDGETS[args.mode], "notes": []}
+    from . import end_to_end, machine
+
+    if args.kernels_rev:
+        if "treadsim_kernels" in sys.modules:
+            raise SystemExit("--kernels-rev needs a fresh process (treadsim_kernels imported)")
+        src = _export_kernels(args.kernels_rev, tmp / "src")
+        sys.path.insert(0, str(src))
+        os.environ["PYTHONPATH"] = os.pathsep.join(
+            [str(src), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+        results["kernels_rev"] = args.kernels_rev
+    wait_left = [args.wait_idle]
+
+    def settle(cap: float) -> dict | None:
+        """Wait (within what is left of --wait-idle) for other work to calm down."""
+        if args.wait_idle <= 0:
+            return None
+        info = machine.wait_idle(min(cap, wait_left[0]))
+        wait_left[0] = max(0.0, wait_left[0] - info["waited_s"])
+        return info
+
+    results["background"] = settle(args.wait_idle / 2) or machine.wait_idle(0.0)
+    # compile time in fresh processes first: the cache they write is then used here
+
+    fresh = "numba" not in sys.modules      # else: called from a process that uses numba
+    kind = "compile into an empty NUMBA_CACHE_DIR"
+    if "compile" in args.sections:
+        print("compile: first call in fresh processes ...", file=sys.stderr, flush=True)
+        results["compile"] = end_to_end.compile_times(tmp)
+        cache = tmp / "cache-compile"
+        kind = "load from the cache the compile section wrote"
+    else:
+        cache = tmp / "cache-main"
+    saved = os.environ.get("NUMBA_CACHE_DIR")
+    if fresh:
+        os.environ["NUMBA_CACHE_DIR"] = str(cache)
+    else:
+        kind = "numba was already imported: its cache settings as they were"
+    # numba is imported from here on, with that cache directory
+    from . import closed_form_bench, hardware, kernel_bench, targets
+    from .problem import make_problem, well_posedness_margin
+
+    results["machine"] = machine.describe()
+    import treadsim_kernels
+
+    kdir = Path(treadsim_kernels.__file__).resolve().parent
+    results["kernels_source"] = {"path": str(kdir), "sha256": machine.kernels_sha256(kdir),
+                                 "revision": args.kernels_rev or "working tree"}
+    results["first_call_in_process_s"] = kernel_bench.warm_up()
+    results["first_call_in_process_kind"] = kind
+    results["threading_layer"] = machine.threading_layer()
+    b = BUDGETS[args.mode]
+    results["problem"] = {
+        "description": ("compound A Grosch wheel on the LAT100 (scenarios/lat100_compound_A"
+                        ".toml): k = 4.22e8 N/m^3, a = 3.7 mm, b = 9 mm, parabolic pressure "
+                        "normalised to 65 N, 3.7 km/h, track radius 100 mm, slip angle 10 "
+                        "deg, slip ratio 0; steps = 2 contact passes from undeformed "
+                        "bristles"),
+        "coulomb": {"mu": 1.2},
+        "exponential": {"mu_static": 1.2, "mu_kinetic": 0.6, "v_c_m_per_s": 0.5,
+                        "exponent": 1.0, "loss_factor": 0.3, "loss_frequency_Hz": 10.0,
+                        "damping_N_s_per_m3": float(make_problem("exponential", 8, 2)
+                                                    .params[2]),
+                        "well_posedness_margin_200x50": well_posedness_margin(
+                            make_problem("exponential", 200, 50))},
+    }
+    kernels: list[dict] = []
+    if "kernels" in args.sections:
+        for law in args.laws:
+            for nx, ny in args.grids:
+                print(f"kernels: rigid-{law} {nx}x{ny} ...", file=sys.stderr, flush=True)
+                bg = settle(20.0)
+                entries = kernel_bench.measure(law, nx, ny, b["call"], b["measure"], b["twin"],
+                                               with_twin=not args.no_numpy)
+                for e in entries:
+                    if bg is not None:
+                        e["busy_cores_before"] = bg["busy_cores_before_start"]
+                kernels += entries
+    results["kernels"] = kernels
+    if "hardware" in args.sections:
+        print("hardware: operation rates ...", file=sys.stderr, flush=True)
+        rates = hardware.measure_rates(scale=0.5 if args.quick else 1.0)
+        import treadsim_kernels.advance as kadvance
+
+        fast_path = hasattr(kadvance, "_advance_row_coulomb")
+        per_grid = []
+        for k in kernels:
+            if k["kernel"] == "rigid-coulomb" and k["threads"] == 1:
+                lim = hardware.limit(rates, k["stick_fraction"], k["updates_per_s"], fast_path)
+                k["fraction_of_scalar_limit"] = lim["fraction_of_scalar_limit"]
+                per_grid.append({"nx": k["nx"], "ny": k["ny"], "limit": lim})
+        results["hardware_limit"] = {
+            "rates": rates, "per_grid": per_grid,
+            "counts": {"fast_stick": hardware.FAST_STICK, "fast_slide": hardware.FAST_SLIDE,
+                       "stick_as_compiled": hardware.STICK_AS_COMPILED,
+                       "slide_as_compiled": hardware.SLIDE_AS_COMPILED,
+                       "stick_minimal": hardware.STICK_MINIMAL,
+                       "slide_minimal": hardware.SLIDE_MINIMAL,
+                       "reasoning": "benchmarks/hardware.py (module docstring)"},
+        }
+    if "closed-form" in args.sections:
+        print("closed form ...", file=sys.stderr, flush=True)
+        results["closed_form"] = closed_form_bench.measure(
+            points=1_000_000, repeats=3 if args.quick else 5)
+    if "end-to-end" in args.sections:
+        print("end to end: treadsim run ...", file=sys.stderr, flush=True)
+        results["end_to_end"] = end_to_end.measure(tmp)
+    if "memory" in args.sections:
+        print("memory: 1000 x 200 in a subprocess ...", file=sys.stderr, flush=True)
+        results["memory"] = end_to_end.memory(tmp)
+    results["targets"] = targets.evaluate(kernels)
+    results["target_definitions"] = dict(targets.TARGETS)
+    try:
+        results["machine"]["load_average_at_end"] = os.getloadavg()
+    except OSError:
+        pass
+    end_sha = machine.kernels_sha256(kdir)
+    results["kernels_source"]["sha256_at_end"] = end_sha
+    if end_sha != results["kernels_source"]["sha256"]:
+        results["notes"].append(
+            f"the kernel sources in {kdir} changed during the run: subprocesses started "
+            "after the change (end-to-end, memory) ran the new code")
+    results["notes"] += [
+        "updates_per_s = updates_timed / median_s with updates_timed = nx * rows_timed * "
+        "steps; rows_timed < ny means a subset of the rows (spread evenly) was advanced "
+        "to keep the run short (rows are independent with a rigid carcass)",
+        "spread = (max - min) / median of the repeat times",
+        "numpy_updates_per_s is the single-threaded NumPy twin on the same problem; "
+        "numpy.method 'windows' = timed on 3 windows of steps and scaled to the 2 passes "
+        "(kernel_bench.py); numba_over_numpy uses the Numba rate of the entry's thread count",
+        "cpu_share = CPU time / (wall time x threads) over the repeats: below ~0.9 the "
+        "measurement shared its cores with other work",
+    ]
+    if fresh:
+        if saved is None:
+            os.environ.pop("NUMBA_CACHE_DIR", None)
+        else:
+            os.environ["NUMBA_CACHE_DIR"] = saved
+    results["runtime_s"] = time.perf_counter() - t_start
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(results, indent=1, default=_default) + "\n")
+    tmp_obj.cleanup()
+    return results
+
+
+def _export_kernels(rev: str, dest: Path) -> Path:
+    """``kernels/`` of git revision ``rev`` as the package ``treadsim_kernels`` in ``dest``."""
+    import io
+    import subprocess
+    import tarfile
+
+    repo = Path(__file__).resolve().parent.parent
+    data = subprocess.run(["git", "archive", "--format=tar", rev, "kernels"], cwd=repo,
+                          capture_output=True, check=True).stdout
+    pkg = dest / "treadsim_kernels"
+    pkg.mkdir(parents=True)
+    with tarfile.open(fileobj=io.BytesIO(data)) as tar:
+        for member in tar.getmembers():
+            if member.isfile() and member.name.startswith("kernels/"):
+                rel = member.name[len("kernels/"):]
+                if "/" in rel:
+                    continue
+                (pkg / rel).write_bytes(tar.extractfile(member).read())
+    return dest
+
+
+def _default(obj):
+    import numpy as np
+
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.floating):
+        return float(obj)
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, tuple):
+        return list(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    results = run(argv)
+    from .report import summary
+
+    print(summary(results))
+    return 0
