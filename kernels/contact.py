@@ -58,12 +58,16 @@ def _isotropic(e, d, qz, friction, v_guess):
         else:
             lo = v
         gp = d + slope * qz
-        step_ok = gp > 0.0
-        v_new = v - g / gp if step_ok else 0.5 * (lo + hi)
+        if gp > 0.0:
+            v_new = v - g / gp
+            if abs(v_new - v) <= tol:
+                break           # a converged Newton step: v and its mu, within tol
+        else:
+            v_new = 0.5 * (lo + hi)
         if not (lo < v_new < hi):
             v_new = 0.5 * (lo + hi)
-        if abs(v_new - v) <= tol or hi - lo <= tol:
-            break               # v and its mu: within tol of the root
+        if hi - lo <= tol:
+            break
         v = v_new
     return v, mu
 
@@ -91,11 +95,16 @@ def _anisotropic(esx, esy, dx_, dy_, qz, friction, v_guess):
             hi = v
         hp = -2.0 * (esx * esx * (dx_ + slope * qz) / ax**3
                      + esy * esy * (dy_ + slope * qz) / ay**3)
-        v_new = v - h / hp if hp < 0.0 else 0.5 * (lo + hi)
+        if hp < 0.0:
+            v_new = v - h / hp
+            if abs(v_new - v) <= tol:
+                break           # a converged Newton step: v and its mu, within tol
+        else:
+            v_new = 0.5 * (lo + hi)
         if not (lo < v_new < hi):
             v_new = 0.5 * (lo + hi)
-        if abs(v_new - v) <= tol or hi - lo <= tol:
-            break               # v and its mu: within tol of the root
+        if hi - lo <= tol:
+            break
         v = v_new
     return v, mu
 

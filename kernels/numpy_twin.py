@@ -113,9 +113,10 @@ def sliding_speed_numpy(esx, esy, dx_, dy_, qz, friction):
             newton = v - h / np.where(ok, hp, -1.0)
         hi_n = np.where(active & pos, v, hi)
         lo_n = np.where(active & ~pos, v, lo)
+        converged_newton = ok & (np.abs(newton - v) <= tol)
         v_new = np.where(ok, newton, 0.5 * (lo_n + hi_n))
         v_new = np.where((lo_n < v_new) & (v_new < hi_n), v_new, 0.5 * (lo_n + hi_n))
-        done = (np.abs(v_new - v) <= tol) | (hi_n - lo_n <= tol)
+        done = converged_newton | (hi_n - lo_n <= tol)
         v = np.where(active & ~done, v_new, v)     # converged: keep the evaluated v
         hi, lo = hi_n, lo_n
         active &= ~done

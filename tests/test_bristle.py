@@ -80,8 +80,11 @@ def test_kernel_equals_numpy_twin(law, anisotropic, ellipse):
     out_np, ex_np, ey_np, sl_np = run(advance_rigid_numpy, inp)
     scale = np.abs(out_np).max(axis=0) + 1e-300
     np.testing.assert_allclose(out_nb / scale, out_np / scale, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(ex_nb, ex_np, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(ey_nb, ey_np, rtol=0, atol=1e-15)
+    # the sliding speed is solved to 1e-12 of |e*|/D (kernels/contact.py REL_TOL): a
+    # deflection may differ by that share of the deflections where the two stop apart
+    scale_e = 1e-11 * max(np.abs(ex_np).max(), np.abs(ey_np).max())
+    np.testing.assert_allclose(ex_nb, ex_np, rtol=0, atol=scale_e)
+    np.testing.assert_allclose(ey_nb, ey_np, rtol=0, atol=scale_e)
     np.testing.assert_array_equal(sl_nb, sl_np)
     # the inputs exercise both states: some bristles stick, some slide, on every law
     assert 0 < out_np[:, L.O_STICK_AREA].sum() < out_np[:, L.O_LOADED_AREA].sum()
