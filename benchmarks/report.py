@@ -38,6 +38,13 @@ def kernel_table(kernels: list[dict], targets: list[dict]) -> str:
             f"{'-' if ratio is None else f'{ratio:7.2f}x':>8s} "
             f"{'-' if sp is None else f'{sp:5.2f}':>5s} {'-' if eff is None else f'{eff:5.2f}':>5s}"
             f"  {'; '.join(by_entry.get(key, []))}")
+    for k in kernels:
+        if "elastic_over_rigid_cost" in k:
+            lines.append(f"{k['kernel']} {k['nx']}x{k['ny']} {k['threads']}t: "
+                         f"{k['elastic_over_rigid_cost']:.2f}x the rigid kernel's time "
+                         f"(rigid {k['rigid_updates_per_s'] / 1e6:.1f} M/s in the same run, "
+                         f"{k['carcass_iterations_per_step']:.2f} carcass iterations per step;"
+                         " issue 5 aims at <= 2x)")
     if any(k["cpu_share"] < CONTENDED for k in kernels):
         lines.append(f"! cpu share < {CONTENDED}: the measurement shared its cores with other "
                      "processes (at 2 threads ~0.5 = one core was busy elsewhere), or the "

@@ -156,6 +156,11 @@ def run(argv: list[str] | None = None) -> dict:
                     if bg is not None:
                         e["busy_cores_before"] = bg["busy_cores_before_start"]
                 kernels += entries
+    if "kernels" in args.sections:
+        from . import elastic_bench
+        grids = elastic_bench.GRIDS[:1] if args.quick else elastic_bench.GRIDS
+        print("kernels: elastic-coulomb vs rigid-coulomb ...", file=sys.stderr, flush=True)
+        kernels += elastic_bench.measure(grids)
     results["kernels"] = kernels
     if "hardware" in args.sections:
         print("hardware: operation rates ...", file=sys.stderr, flush=True)
