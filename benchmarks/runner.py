@@ -158,7 +158,10 @@ def run(argv: list[str] | None = None) -> dict:
                 kernels += entries
     if "kernels" in args.sections:
         from . import elastic_bench
-        grids = elastic_bench.GRIDS[:1] if args.quick else elastic_bench.GRIDS
+        # the rigid grids of this run from 200 x 50 on (all of them when none is that big)
+        grids = [g for g in args.grids if g[0] * g[1] >= 10_000 and g[0] <= 400] or args.grids
+        if args.quick:
+            grids = grids[:1]
         print("kernels: elastic-coulomb vs rigid-coulomb ...", file=sys.stderr, flush=True)
         kernels += elastic_bench.measure(grids)
     results["kernels"] = kernels

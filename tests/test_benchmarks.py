@@ -30,11 +30,16 @@ def test_top_level_schema(results):
             "git_commit"} <= set(machine)
 
 
+def rigid(results):
+    return [k for k in results["kernels"] if k["kernel"].startswith("rigid-")]
+
+
 def test_one_entry_per_law_and_thread_count(results):
     seen = {(k["kernel"], k["threads"]) for k in results["kernels"]}
     threads = {k["threads"] for k in results["kernels"]}
     assert threads <= {1, 2} and 1 in threads
-    assert seen == {(f"rigid-{law}", t) for law in ("coulomb", "exponential") for t in threads}
+    assert seen == ({(f"rigid-{law}", t) for law in ("coulomb", "exponential") for t in threads}
+                    | {("elastic-coulomb", t) for t in (1, 2)})
     for k in results["kernels"]:
         assert KERNEL_KEYS <= set(k)
         assert (k["nx"], k["ny"]) == (16, 4)
@@ -42,6 +47,10 @@ def test_one_entry_per_law_and_thread_count(results):
 
 def test_updates_per_s_is_updates_over_median_time(results):
     for k in results["kernels"]:
+        if k["kernel"].startswith("elastic-"):
+            assert k["elastic_over_rigid_cost"] == pytest.approx(
+                k["rigid_updates_per_s"] / k["updates_per_s"], rel=1e-12)
+            continue
         assert k["steps"] == 2 * k["nx"]
         assert k["rows_timed"] == k["ny"]          # a tiny grid is timed whole
         assert k["repeats"] == len(k["times_s"]) >= 3
@@ -54,7 +63,7 @@ def test_updates_per_s_is_updates_over_median_time(results):
 
 
 def test_numpy_ratio_and_agreement(results):
-    for k in results["kernels"]:
+    for k in rigid(results):
         twin = k["numpy"]
         assert k["numpy_updates_per_s"] == twin["updates_per_s"]
         assert k["numba_over_numpy"] == pytest.approx(
