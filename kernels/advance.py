@@ -131,7 +131,7 @@ def _advance_row(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params, 
                 xm = x[i] + 0.5 * dxc
             vsy = c_y - spin * xm
             loaded += 1.0
-            enx, eny, tx, ty, slides, pw, _ = update_bristle(
+            enx, eny, tx, ty, slides, pw = update_bristle(
                 eox, eoy, vsx, vsy, 0.0, 0.0, h, 0.0, q, kx, ky, cx, cy,
                 mu_restick if was_sliding else mu_stick, friction)
             ex[j, k] = enx

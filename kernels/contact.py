@@ -23,32 +23,26 @@ REL_TOL = 1e-12
 
 
 @njit(cache=True, inline="always")
-def sliding_speed(esx, esy, dx_, dy_, qz, friction, v_guess=0.0):
+def sliding_speed(esx, esy, dx_, dy_, qz, friction):
     """Sliding speed v [m/s] and mu(v) of a bristle whose stuck stress (esx, esy) exceeds
-    the friction bound; ``dx_``, ``dy_`` are D_x, D_y. ``v_guess`` > 0 starts the Newton
-    iteration instead of the constant-mu estimate: where the problem is well-posed the
-    root is unique and does not depend on it beyond the tolerance; where it is not (falling
-    friction, too little damping), it picks the root. The grid kernels use the default so
-    that kernel and NumPy twin agree in every case. Returns (v, mu)."""
+    the friction bound; ``dx_``, ``dy_`` are D_x, D_y. Returns (v, mu)."""
     e = math.sqrt(esx * esx + esy * esy)
     law = int(friction[0])
     if dx_ == dy_:
         if law == F_COULOMB or law == F_STATIC_KINETIC:
             mu, _ = mu_and_slope(1.0, friction)
             return (e - mu * qz) / dx_, mu
-        return _isotropic(e, dx_, qz, friction, v_guess)
-    return _anisotropic(esx, esy, dx_, dy_, qz, friction, v_guess)
+        return _isotropic(e, dx_, qz, friction)
+    return _anisotropic(esx, esy, dx_, dy_, qz, friction)
 
 
 @njit(cache=True)
-def _isotropic(e, d, qz, friction, v_guess):
+def _isotropic(e, d, qz, friction):
     """Root of g(v) = d v + mu(v) q_z - |e_star|."""
     lo, hi = 0.0, e / d
     tol = REL_TOL * hi
     mu_lo, _ = mu_and_slope(1e-300, friction)
     v = min(max((e - mu_lo * qz) / d, 0.5 * hi * 1e-12), hi)
-    if 0.0 < v_guess < hi:
-        v = v_guess
     mu = mu_lo
     for _ in range(MAX_ITER):
         mu, slope = mu_and_slope(v, friction)
@@ -73,7 +67,7 @@ def _isotropic(e, d, qz, friction, v_guess):
 
 
 @njit(cache=True)
-def _anisotropic(esx, esy, dx_, dy_, qz, friction, v_guess):
+def _anisotropic(esx, esy, dx_, dy_, qz, friction):
     """Root of h(v) = sum (e*_i / (D_i v + m))^2 - 1 (decreasing where well-posed)."""
     e = math.sqrt(esx * esx + esy * esy)
     lo, hi = 0.0, e / min(dx_, dy_)
@@ -81,8 +75,6 @@ def _anisotropic(esx, esy, dx_, dy_, qz, friction, v_guess):
     mu_lo, _ = mu_and_slope(1e-300, friction)
     # start from the isotropic estimate with the mean damping
     v = min(max((e - mu_lo * qz) / (0.5 * (dx_ + dy_)), 1e-12 * hi), hi)
-    if 0.0 < v_guess < hi:
-        v = v_guess
     for _ in range(MAX_ITER):
         mu, slope = mu_and_slope(v, friction)
         m = mu * qz
@@ -111,7 +103,7 @@ def _anisotropic(esx, esy, dx_, dy_, qz, friction, v_guess):
 
 @njit(cache=True, inline="always")
 def update_bristle(eox, eoy, vsx, vsy, ddx, ddy, h, inv_h, q, kx, ky, cx, cy, mu_bound,
-                   friction, v_guess=0.0):
+                   friction):
     """One bristle over one step of duration h [s].
 
     The base slips by ``V_s h`` under the tip and the carcass moves the base by
@@ -120,9 +112,8 @@ def update_bristle(eox, eoy, vsx, vsy, ddx, ddy, h, inv_h, q, kx, ky, cx, cy, mu
     ``e_star = K e_trial - C (V_s + dd / h)`` (``inv_h = 1/h``). Sticks while
     ``|e_star| <= mu_bound q``, else slides at the speed of :func:`sliding_speed`.
 
-    Returns ``(ex_new, ey_new, tau_x, tau_y, slides, power, v)`` with the stress tau
-    [Pa], the frictional power per unit area [W/m^2] and the sliding speed v [m/s] (0 when
-    stuck); ``v_guess`` starts the sliding-speed iteration.
+    Returns ``(ex_new, ey_new, tau_x, tau_y, slides, power)`` with the stress tau [Pa]
+    and the frictional power per unit area [W/m^2].
     """
     etx = eox - vsx * h - ddx
     ety = eoy - vsy * h - ddy
@@ -130,12 +121,12 @@ def update_bristle(eox, eoy, vsx, vsy, ddx, ddy, h, inv_h, q, kx, ky, cx, cy, mu
     esy = ky * ety - cy * (vsy + ddy * inv_h)
     bound = mu_bound * q
     if esx * esx + esy * esy <= bound * bound:
-        return etx, ety, esx, esy, False, 0.0, 0.0
+        return etx, ety, esx, esy, False, 0.0
     dx_ = kx * h + cx
     dy_ = ky * h + cy
-    v, mu = sliding_speed(esx, esy, dx_, dy_, q, friction, v_guess)
+    v, mu = sliding_speed(esx, esy, dx_, dy_, q, friction)
     m = mu * q
     ax = dx_ * v + m
     ay = dy_ * v + m
     return (etx - v * esx / ax * h, ety - v * esy / ay * h, m * esx / ax, m * esy / ay,
-            True, m * v, v)
+            True, m * v)

@@ -161,7 +161,7 @@ def _eval_row(j, k0, ex, ey, sliding, x, yj, qz, entry_j, frac_j, a_j, params, f
         ddy = d_now - d_prev
         inv_h = 1.0 / h
         vsy = c_y - spin * xm
-        enx, eny, tx, ty, slides, pw, _ = update_bristle(
+        enx, eny, tx, ty, slides, pw = update_bristle(
             eox, eoy, vsx, vsy, ddx_i, ddy, h, inv_h, q, kx, ky, cx, cy,
             mu_restick if was_sliding else mu_stick, friction)
         work[j, i, 0] = enx

@@ -18,7 +18,7 @@ __all__ = ["Dimension", "LENGTH", "FORCE", "SPEED", "ANGLE", "STIFFNESS_PER_LENG
            "STIFFNESS_PER_AREA", "MODULUS", "SLOWNESS", "FREQUENCY", "ROTATIONAL_STIFFNESS",
            "STIFFNESS", "DAMPING", "CORNERING_STIFFNESS", "DAMPING_PER_AREA", "CURVATURE",
            "ROTATIONAL_DAMPING",
-           "ureg", "to_si", "format_si"]
+           "ureg", "to_si"]
 
 
 _NUMBER_FIRST = re.compile(r"^\s*[-+]?(\d|\.\d|inf|nan)", re.IGNORECASE)
@@ -39,7 +39,6 @@ class Dimension:
     name: str
     si_unit: str
     example: str
-    angle: bool = False
 
     def __str__(self) -> str:
         return self.name
@@ -48,7 +47,7 @@ class Dimension:
 LENGTH = Dimension("a length", "m", "41 mm")
 FORCE = Dimension("a force", "N", "65 N")
 SPEED = Dimension("a speed", "m/s", "3.7 km/h")
-ANGLE = Dimension("an angle", "rad", "2 deg", angle=True)
+ANGLE = Dimension("an angle", "rad", "2 deg")
 STIFFNESS_PER_LENGTH = Dimension("a stiffness per unit length", "N/m^2", "7.6 N/mm^2")
 STIFFNESS_PER_AREA = Dimension("a stiffness per unit area", "N/m^3", "4.2e8 N/m^3")
 MODULUS = Dimension("a modulus", "Pa", "7.6 MPa")
@@ -108,8 +107,3 @@ def _is_angular(quantity: pint.Quantity) -> bool:
 def _describe(quantity: pint.Quantity) -> str:
     dims = str(quantity.dimensionality)
     return f"in {quantity.units:~} [{dims}]"
-
-
-def format_si(value: float, dimension: Dimension) -> str:
-    """``"0.0037 m"``: a value in SI with its unit, for messages and ``treadsim check``."""
-    return f"{value:.6g} {dimension.si_unit}"
