@@ -1,8 +1,10 @@
 """``treadsim validate`` cases of the elastic carcass (``docs/physics.md`` Sect. 4).
 
 Small-slip results derived by hand for an all-stick brush (uniform pressure, mu = 5):
-the yaw twist in closed form on the grid, the relaxation length of a lateral shift, and
-the stretched string's steady state from its ODE; plus the stiff-carcass limit.
+the yaw twist in closed form on the grid, the relaxation length of a lateral shift, the
+stretched string's steady state from its ODE, and the transient approach of the yaw twist,
+the string and all lateral modes together from their closed-form Laplace transforms
+(:mod:`treadsim.carcass_transient`); plus the stiff-carcass limit.
 """
 
 from __future__ import annotations
@@ -151,3 +153,87 @@ def string(sizes: Sequence[int]) -> CaseResult:
                       ok, f"F_y {want:.6g} N from the ODE (rigid "
                       f"{2 * KB * A**2 * math.tan(math.radians(1.0)):.6g} N); relative errors "
                       + ", ".join(f"{e:.1e}" for e in errors))
+
+
+SPEED = 3.7 / 3.6                   # [m/s], the 3.7 km/h of the transient tests
+TRANSIENT_DISTANCES = np.linspace(1.5e-3, 28.5e-3, 10)
+"""Rolled distances [m] where the transient is compared (between the kinks at 2a k)."""
+
+
+def _row_inertia(ny: int, kb: float = KB, b: float = 9e-3) -> float:
+    """I = k_x sum_j y_j^2 dy [N] of n_y equal rows over the width 2b (k_x = k_b / 2b)."""
+    dy = 2 * b / ny
+    y = -b + (np.arange(ny) + 0.5) * dy
+    return float(kb / (2 * b) * np.sum(y**2) * dy)
+
+
+def _against_laplace(name: str, sizes: Sequence[int], carcass: str, model_of, ny: int,
+                     quantities: dict[str, str]) -> CaseResult:
+    """Step of 1 deg from rest, all stick: the grid transient against the inverse Laplace
+    transform of the closed-form response (:mod:`treadsim.carcass_transient`). Error: max
+    over the distances of |grid - exact| / max |exact| per quantity; passes when it falls
+    at every doubling of n_x and is first order with a constant below 1 (error n_x <= 1)."""
+    from .carcass_transient import step_response
+
+    slip = math.tan(math.radians(1.0))
+    model = model_of(_row_inertia(ny))
+    exact = {q: step_response(model, slip, TRANSIENT_DISTANCES, q) for q in quantities}
+    tests = ('[[test]]\nname = "t"\nkind = "transient"\nspeed = "3.7 km/h"\nload = "65 N"\n'
+             'distance = "30 mm"\nslip_angle = "1 deg"\nslip_ratio = 0.0\n')
+    errors: list[float] = []
+    for nx in sizes:
+        t = _run(scenario_text(nx, tests, ny=ny, friction=STICK, pressure='"uniform"',
+                               carcass=f'model = "elastic"\n{carcass}'))
+        errors.append(max(
+            float(np.max(np.abs(np.interp(TRANSIENT_DISTANCES, t.distance,
+                                          getattr(t, attr)) - exact[q]))
+                  / np.max(np.abs(exact[q])))
+            for q, attr in quantities.items()))
+    falling = all(e1 < e0 for e0, e1 in zip(errors, errors[1:], strict=False))
+    ok = falling and errors[-1] * sizes[-1] <= 1.0
+    peak = exact["fy"] / exact["fy"][-1]
+    return CaseResult(name, errors[-1], _order(errors), ok,
+                      f"exact F_y/F_y(28.5 mm) spans {peak.min():.3f}..{peak.max():.3f}; "
+                      "errors " + ", ".join(f"{e:.1e}" for e in errors)
+                      + " (" + ", ".join(quantities) + ")")
+
+
+@case("elastic: yaw twist, transient approach (Laplace)")
+def yaw_transient(sizes: Sequence[int]) -> CaseResult:
+    """c_psi = 0.5 N m/rad with a damper, four rows (the lengthwise shear of the twist):
+    the approach overshoots (the delay equation has complex roots)."""
+    from .carcass_transient import AllStickCarcass
+
+    return _against_laplace(
+        "elastic: yaw twist, transient approach (Laplace)", sizes,
+        'yaw_stiffness = "0.5 N*m/rad"\nyaw_damping = "1e-3 N*m*s/rad"',
+        lambda inertia: AllStickCarcass(k=KB, a=A, speed=SPEED, c_psi=0.5, d_psi=1e-3,
+                                        inertia_x=inertia),
+        ny=4, quantities={"fy": "fy", "mz": "mz", "psi": "carcass_psi"})
+
+
+@case("elastic: stretched string, transient approach (Laplace)")
+def string_transient(sizes: Sequence[int]) -> CaseResult:
+    from .carcass_transient import AllStickCarcass
+
+    return _against_laplace(
+        "elastic: stretched string, transient approach (Laplace)", sizes,
+        'string_tension = "50 N"\nstring_foundation = "1e6 N/m^2"',
+        lambda inertia: AllStickCarcass(k=KB, a=A, tension=50.0, foundation=1e6),
+        ny=1, quantities={"fy": "fy", "mz": "mz"})
+
+
+@case("elastic: all lateral modes with dampers, transient (Laplace)")
+def lateral_modes_transient(sizes: Sequence[int]) -> CaseResult:
+    """Lateral shift, yaw twist and string together (they act in series), all damped."""
+    from .carcass_transient import AllStickCarcass
+
+    return _against_laplace(
+        "elastic: all lateral modes with dampers, transient (Laplace)", sizes,
+        'lateral_stiffness = "4e4 N/m"\nlateral_damping = "10 N*s/m"\n'
+        'yaw_stiffness = "0.5 N*m/rad"\nyaw_damping = "1e-3 N*m*s/rad"\n'
+        'string_tension = "50 N"\nstring_foundation = "1e6 N/m^2"',
+        lambda inertia: AllStickCarcass(k=KB, a=A, speed=SPEED, c_v=4e4, d_v=10.0,
+                                        c_psi=0.5, d_psi=1e-3, inertia_x=inertia,
+                                        tension=50.0, foundation=1e6),
+        ny=4, quantities={"fy": "fy", "mz": "mz", "v": "carcass_v", "psi": "carcass_psi"})
