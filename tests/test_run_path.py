@@ -396,3 +396,19 @@ def test_cli_plot_missing_file(tmp_path, capsys):
     assert "missing.h5" in lines[0]
     assert "Traceback" not in err
     assert not missing.exists()
+
+
+def test_file_created_during_the_write_is_not_replaced(tmp_path, monkeypatch):
+    """Another process creates the target after the existence check: it is kept."""
+    target = tmp_path / "A.h5"
+    real = treadsim.hdf5._write_root
+
+    def meanwhile(f, r):
+        target.write_bytes(b"someone else's results")
+        real(f, r)
+
+    monkeypatch.setattr(treadsim.hdf5, "_write_root", meanwhile)
+    with pytest.raises(FileExistsError):
+        treadsim.write_result(solved(COMPOUND_A), target)
+    assert target.read_bytes() == b"someone else's results"
+    assert [p.name for p in tmp_path.iterdir()] == ["A.h5"]

@@ -48,11 +48,32 @@ def write_result(result: Result, path: str | Path, *, overwrite: bool = False) -
             tests = f.create_group("tests")
             for t in result.tests:
                 _write_test(tests.create_group(t.name), t, result.stats.test_times.get(t.name))
-        os.replace(tmp, target)
+        if overwrite:
+            os.replace(tmp, target)
+        else:
+            _publish_new(tmp, target)
     finally:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
     return target
+
+
+def _publish_new(tmp: Path, target: Path) -> None:
+    """Move the finished ``tmp`` to ``target`` only if ``target`` still does not exist.
+
+    A hard link fails atomically on an existing name, so a file that another process
+    created after the check above is never replaced; where the file system has no hard
+    links the check and the rename are as close together as Python allows."""
+    try:
+        os.link(tmp, target)
+    except FileExistsError:
+        raise FileExistsError(
+            f"{target} exists; pass overwrite=True (--overwrite) to replace it") from None
+    except OSError:         # no hard links here (some network and FAT file systems)
+        if target.exists():
+            raise FileExistsError(
+                f"{target} exists; pass overwrite=True (--overwrite) to replace it") from None
+        os.replace(tmp, target)
 
 
 def _write_root(f: h5py.File, r: Result) -> None:
