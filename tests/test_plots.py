@@ -87,6 +87,18 @@ def test_steady_figure_plots_the_given_arrays():
     assert test.fy[1] > 0 > test.mz[1] and test.pneumatic_trail[1] > 0
 
 
+def test_trail_is_not_drawn_near_a_zero_of_fy():
+    """|F_y| below 5 % of its peak: t_p = -M_z/F_y is left out of the figure (a gap)."""
+    test = make_test("sweep", ALPHA)
+    fy = test.fy.copy()
+    fy[1] = 0.04 * np.max(np.abs(fy))               # small, not zero: t_p is finite
+    trail = np.where(fy != 0, -test.mz / np.where(fy != 0, fy, 1.0), np.nan)
+    test = dataclasses.replace(test, fy=fy, pneumatic_trail=trail)
+    drawn = plots.steady_figure(test).axes[2].get_lines()[0].get_ydata()
+    assert np.isnan(drawn[1]) and np.isfinite(trail[1])
+    np.testing.assert_array_equal(drawn[2:], trail[2:] * 1e3)
+
+
 def test_slip_ratio_sweep_plots_fx():
     kappa = np.linspace(0.0, 0.5, 11)
     fig = plots.steady_figure(make_test("drive", 0.0, kappa, swept=("slip_ratio",)))

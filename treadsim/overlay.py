@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .plots import displayed_output, note_trail_gap
 from .result import Result, TestResult
 
 __all__ = ["overlay_figure", "plot_overlays"]
@@ -50,12 +51,15 @@ def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]]) -> Figure
             xname = test.swept[-1] if test.swept else "slip_angle"
             x = getattr(test, xname) * _AXIS[xname][1]
         for ax, (attr, _, scale) in zip(axes, panels, strict=True):
-            values = getattr(test, attr)
-            if values is None:          # a rigid carcass does not shift
+            if getattr(test, attr) is None:          # a rigid carcass does not shift
                 values = np.zeros_like(x)
-            ax.plot(x, np.asarray(values) * scale, label=label)
-    for ax, (_, ylabel, _) in zip(axes, panels, strict=True):
+            else:
+                values = displayed_output(test, attr)
+            ax.plot(x, values * scale, label=label)
+    for ax, (attr, ylabel, _) in zip(axes, panels, strict=True):
         ax.set_ylabel(ylabel)
+        if attr == "pneumatic_trail":
+            note_trail_gap(ax, *(test for _, test in tests))
         ax.grid(True, alpha=0.4)
     axes[0].legend(fontsize="small")
     axes[-1].set_xlabel(xlabel)

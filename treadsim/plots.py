@@ -59,11 +59,36 @@ _OUTPUTS: dict[str, tuple[float, str]] = {
     "pneumatic_trail": (1e3, r"$t_p = -M_z/F_y$ [mm]"),
 }
 _PRIMARY_FORCE = {"slip_angle": "fy", "camber": "fy", "slip_ratio": "fx"}
+TRAIL_MIN_SHARE = 0.05
+"""t_p = -M_z/F_y is drawn only where |F_y| >= this share of the test's peak |F_y| [-]:
+near a zero of F_y the ratio is dominated by rounding and by the M_z offset (e.g. the
+LAT100 disk spin's M_z at zero slip angle) and would swamp the axis."""
 _DOMINANCE = 0.1  # the other force is drawn too when its peak exceeds this share [-]
 _REF = {"color": "k", "linestyle": "--", "linewidth": 1.2}
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+def displayed_output(test: TestResult, name: str) -> NDArray[np.float64]:
+    """``test.<name>`` for drawing: the pneumatic trail is NaN (a gap) where |F_y| is
+    below :data:`TRAIL_MIN_SHARE` of its peak; other outputs unchanged."""
+    values = np.asarray(getattr(test, name), dtype=float)
+    if name != "pneumatic_trail":
+        return values
+    fy = np.abs(np.asarray(test.fy, dtype=float))
+    peak = float(np.nanmax(fy)) if fy.size else 0.0
+    return np.where(fy >= TRAIL_MIN_SHARE * peak, values, np.nan)
+
+
+def note_trail_gap(ax: Axes, *tests: TestResult) -> None:
+    """Say on the axes that t_p has been left out near F_y = 0 (when it has, in any of
+    ``tests``)."""
+    if any(np.isnan(displayed_output(t, "pneumatic_trail")).sum()
+           > np.isnan(np.asarray(t.pneumatic_trail, dtype=float)).sum() for t in tests):
+        ax.text(0.99, 0.96, f"not drawn where $|F_y|$ < {TRAIL_MIN_SHARE:.0%} of its peak",
+                transform=ax.transAxes, ha="right", va="top", fontsize="x-small",
+                color="0.35")
 
 
 def _save(fig: Figure, path: Path) -> Path:
@@ -196,12 +221,15 @@ def steady_figure(test: TestResult, scenario_name: str = "",
     bad = ~np.asarray(test.converged, dtype=bool)
     for ax, name in zip(axes, names, strict=True):
         scale, ylabel = _OUTPUTS[name]
-        x, y = getattr(test, xname) * factor, getattr(test, name) * scale
+        x, y = getattr(test, xname) * factor, displayed_output(test, name) * scale
         for i, (label, idx) in enumerate(groups):
             ax.plot(x[idx], y[idx], "-o", ms=3, color=f"C{i % 10}", label=label or test.method)
         for j, (_, idx) in enumerate(ref_groups):
-            ax.plot(getattr(reference, xname)[idx] * factor, getattr(reference, name)[idx] * scale,
+            ax.plot(getattr(reference, xname)[idx] * factor,
+                    displayed_output(reference, name)[idx] * scale,
                     label="_nolegend_" if j else "closed form", **_REF)
+        if name == "pneumatic_trail":
+            note_trail_gap(ax, test)
         if bad.any():
             ax.plot(x[bad], y[bad], "rx", ms=7, label="not converged")
         ax.set_ylabel(ylabel)
