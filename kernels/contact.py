@@ -7,7 +7,9 @@ Equations (``docs/physics.md``, "Contact law per bristle"): with the stuck stres
     h(v) = (e*_x / (D_x v + m))^2 + (e*_y / (D_y v + m))^2 - 1 = 0
 
 (isotropic: ``D v + m(v) = |e_star|``). The root is bracketed in ``(0, |e_star| / D_min]``
-and found by Newton's method safeguarded by bisection.
+and found by Newton's method safeguarded by bisection; for the isotropic exponential law
+by Halley's method (g' and g'' in closed form, one exp and one division per iteration,
+2-3 iterations where Newton needed 4), which returns mu from the force balance.
 """
 
 import math
@@ -15,7 +17,7 @@ import math
 from numba import njit
 
 from .friction import mu_and_slope
-from .layout import F_COULOMB, F_STATIC_KINETIC
+from .layout import F_COULOMB, F_EXPONENTIAL, F_STATIC_KINETIC
 
 MAX_ITER = 100
 REL_TOL = 1e-12
@@ -32,6 +34,9 @@ def sliding_speed(esx, esy, dx_, dy_, qz, friction):
         if law == F_COULOMB or law == F_STATIC_KINETIC:
             mu, _ = mu_and_slope(1.0, friction)
             return (e - mu * qz) / dx_, mu
+        if law == F_EXPONENTIAL:
+            return _isotropic_exponential(e, dx_, qz, friction[1], friction[2], friction[3],
+                                          friction[4])
         return _isotropic(e, dx_, qz, friction)
     return _anisotropic(esx, esy, dx_, dy_, qz, friction)
 
@@ -64,6 +69,73 @@ def _isotropic(e, d, qz, friction):
             break
         v = v_new
     return v, mu
+
+
+HALLEY_ACCEPT = 1e-5
+"""A Halley step shorter than HALLEY_ACCEPT |e_star| / D taken where |g g''| / g'^2 is
+below CURVATURE_ACCEPT is the last one: the iterate after it is within about
+(step g''/g')^2 step <= 1e-13 |e_star| / D of the root (cubic convergence)."""
+CURVATURE_ACCEPT = 1e-4
+
+
+@njit(cache=True)
+def _isotropic_exponential(e, d, qz, mu_s, mu_k, v_c, n):
+    """Root of g(v) = d v + mu(v) q_z - |e_star| for mu = mu_k + (mu_s - mu_k)
+    exp(-(v/v_c)^n): Halley's method safeguarded by bisection, started from the tangent
+    of g at v = 0+ (n = 1; flat for n > 1). With ``m = (mu - mu_k) q_z`` and
+    ``t = n (v/v_c)^n / v``: g' = d - m t, g'' = m t (n (v/v_c)^n - n + 1) / v, and the
+    Halley step is g g' / (g'^2 - g g''/2) (one division per iteration).
+
+    Returns (v, mu) with mu = (|e_star| - d v) / q_z, so that the pair satisfies the
+    force balance d v + mu q_z = |e_star| exactly and mu(v) within the root's error."""
+    span = (mu_s - mu_k) * qz                     # (mu_s - mu_k) q_z [Pa]
+    lo, hi = 0.0, e / d
+    tol = REL_TOL * hi
+    accept = HALLEY_ACCEPT * hi
+    inv_vc = 1.0 / v_c
+    excess = e - mu_s * qz
+    slope0 = d - span * inv_vc if n == 1.0 else d
+    v = excess / slope0 if slope0 > 0.0 else excess / d
+    v = min(max(v, 0.5 * hi * 1e-12), hi)
+    for _ in range(MAX_ITER):
+        r = v * inv_vc
+        if n == 1.0:
+            rn = r
+            t = inv_vc
+            t2 = inv_vc * inv_vc                  # t (n rn - n + 1) / v
+        elif n == 2.0:
+            rn = r * r
+            t = 2.0 * r * inv_vc
+            t2 = 2.0 * (2.0 * rn - 1.0) * inv_vc * inv_vc
+        else:
+            rn = math.exp(n * math.log(r))
+            t = n * rn / v
+            t2 = t * (n * rn - n + 1.0) / v
+        m = span * math.exp(-rn)                  # (mu - mu_k) q_z
+        g = d * v + mu_k * qz + m - e
+        if g > 0.0:
+            hi = v
+        else:
+            lo = v
+        g1 = d - m * t
+        gg2 = g * m * t2                          # g g''
+        halley = g1 > 0.0 and abs(gg2) < g1 * g1
+        if halley:
+            v_new = v - g * g1 / (g1 * g1 - 0.5 * gg2)
+        elif g1 > 0.0:
+            v_new = v - g / g1
+        else:
+            v_new = 0.5 * (lo + hi)
+        if not (lo < v_new < hi):
+            v_new = 0.5 * (lo + hi)
+            halley = False
+        if halley and abs(v_new - v) <= accept and abs(gg2) <= CURVATURE_ACCEPT * g1 * g1:
+            v = v_new
+            break
+        if hi - lo <= tol:
+            break
+        v = v_new
+    return v, (e - d * v) / qz
 
 
 @njit(cache=True)
@@ -126,7 +198,7 @@ def update_bristle(eox, eoy, vsx, vsy, ddx, ddy, h, inv_h, q, kx, ky, cx, cy, mu
     dy_ = ky * h + cy
     v, mu = sliding_speed(esx, esy, dx_, dy_, q, friction)
     m = mu * q
-    ax = dx_ * v + m
-    ay = dy_ * v + m
-    return (etx - v * esx / ax * h, ety - v * esy / ay * h, m * esx / ax, m * esy / ay,
+    fx_ = 1.0 / (dx_ * v + m)                   # tau / e_star per axis, over m
+    fy_ = fx_ if dx_ == dy_ else 1.0 / (dy_ * v + m)
+    return (etx - v * h * esx * fx_, ety - v * h * esy * fy_, m * esx * fx_, m * esy * fy_,
             True, m * v)

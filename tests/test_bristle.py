@@ -259,3 +259,31 @@ def test_ctrl_c_mid_sweep_keeps_completed_points(monkeypatch):
     t = result.tests[0]
     assert t.status == "interrupted" and t.n_points == 3
     np.testing.assert_allclose(np.degrees(t.slip_angle), [0.0, 1.0, 2.0])
+
+
+@pytest.mark.parametrize("n", [0.5, 1.0, 1.5, 2.0, 3.0])
+@pytest.mark.parametrize("v_c", [1e-3, 0.05, 0.5, 10.0])
+@pytest.mark.parametrize("sliding_speed_", [1e-5, 0.01, 0.3, 5.0])
+def test_exponential_sliding_speed_is_the_root(n, v_c, sliding_speed_):
+    """The isotropic exponential solve (Halley) against scipy's brentq on
+    g(v) = D v + mu(v) q - |e*| written out by hand, with D twice the well-posedness
+    bound q max(-dmu/dv) (or more): the speed to 1e-12 of |e*|/D, and the friction
+    stress mu q to 1e-12 of |e*| (the solve returns mu from the force balance)."""
+    from scipy.optimize import brentq
+    from treadsim_kernels.contact import sliding_speed
+
+    mu_s, mu_k, q = 1.2, 0.6, 6e5
+
+    def mu(v):
+        return mu_k + (mu_s - mu_k) * math.exp(-((v / v_c) ** n))
+
+    grid = np.geomspace(1e-9, 1e3, 4000) * v_c
+    slope = np.max(-np.diff([mu(v) for v in grid]) / np.diff(grid))
+    d = max(2.0 * q * slope, 1e4)
+    e = d * sliding_speed_ + mu(sliding_speed_) * q
+    friction = np.array([L.F_EXPONENTIAL, mu_s, mu_k, v_c, n])
+    v, mu_v = sliding_speed(0.6 * e, 0.8 * e, d, d, q, friction)
+    want = brentq(lambda s: d * s + mu(s) * q - e, 0.0, e / d, xtol=1e-16 * e / d,
+                  rtol=1e-15)
+    assert abs(v - want) <= 1e-12 * e / d
+    assert abs(mu_v - mu(v)) * q <= 2e-12 * e
