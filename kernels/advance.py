@@ -27,7 +27,7 @@ import math
 
 from numba import njit, prange
 
-from .contact import update_bristle
+from .contact import sliding_speed, update_bristle
 from .layout import (
     D_CX,
     D_CY,
@@ -63,13 +63,15 @@ def advance_rigid(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params, f
     fast = ((law == F_COULOMB or law == F_STATIC_KINETIC) and params[P_KX] == params[P_KY]
             and params[P_CX] == 0.0 and params[P_CY] == 0.0)
     mu_slide = friction[1] if law == F_COULOMB else friction[2] if fast else 0.0
+    isotropic = params[P_KX] == params[P_KY] and params[P_CX] == params[P_CY]
+    path = PATH_COULOMB if fast else PATH_ISOTROPIC if isotropic else PATH_GENERAL
     if n_y * n_x >= PARALLEL_MIN_CELLS and n_y > 1:
         for j in prange(n_y):
-            _row(j, fast, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
+            _row(j, path, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
                  friction, mu_slide, drive, row_out)
     else:   # small grids: starting threads costs more than it saves (and worse when busy)
         for j in range(n_y):
-            _row(j, fast, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
+            _row(j, path, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
                  friction, mu_slide, drive, row_out)
     for n in range(n_steps):
         for c in range(N_OUT):
@@ -82,13 +84,20 @@ def advance_rigid(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params, f
 PARALLEL_MIN_CELLS = 4000
 """Grids with fewer bristles run their rows on one thread."""
 
+PATH_GENERAL, PATH_ISOTROPIC, PATH_COULOMB = 0, 1, 2
+"""Row loops: any law and anisotropy; K_x = K_y and C_x = C_y; and in addition a sliding
+coefficient independent of speed with no damping (radial return)."""
+
 
 @njit(cache=True, inline="always")
-def _row(j, fast, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params, friction,
+def _row(j, path, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params, friction,
          mu_slide, drive, row_out):
-    if fast:
+    if path == PATH_COULOMB:
         _advance_row_coulomb(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j],
                              params, mu_slide, drive, row_out)
+    elif path == PATH_ISOTROPIC:
+        _advance_row_isotropic(j, ex, ey, sliding, phase, x, y[j], qz, entry[j],
+                               entry_frac[j], params, friction, drive, row_out)
     else:
         _advance_row(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j], params,
                      friction, drive, row_out)
@@ -254,3 +263,149 @@ def _advance_row_coulomb(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, 
         row_out[n, j, O_STICK_AREA] = stick * da
         row_out[n, j, O_LOADED_AREA] = loaded * da
         row_out[n, j, O_POWER] = power * da
+
+
+SOLVE = 2
+"""``sliding`` marks a bristle between the two passes of :func:`_advance_row_isotropic`
+whose stuck stress exceeds the bound (its deflection still the old one)."""
+
+
+@njit(cache=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
+def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params,
+                           friction, drive, row_out):
+    """:func:`_advance_row` for isotropic stiffness and damping (K_x = K_y = K,
+    C_x = C_y = C), any friction law, in two passes over the cells behind the entry cell:
+
+    1. branch-free (vectorises): the trial deflection ``e_t = e_old - V_s dt`` and the
+       stuck stress ``e* = K e_t - C V_s``; a bristle within its bound sticks and is
+       summed, one beyond it is marked :data:`SOLVE`;
+    2. the marked bristles only: the sliding speed (:func:`contact.sliding_speed`) and the
+       update of :func:`contact.update_bristle`.
+
+    The sums may be reassociated (results differ from :func:`_advance_row` by rounding)."""
+    n_x = ex.shape[1]
+    k, c, dxc, da = params[P_KY], params[P_CY], params[P_DX], params[P_DA]
+    mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
+    ex_j, ey_j, sl_j, q_j = ex[j], ey[j], sliding[j], qz[j]
+    for n in range(drive.shape[0]):
+        c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
+        qscale = drive[n, D_QSCALE]
+        vsx = c_x + spin * yj
+        k0 = (phase + n + 1) % n_x
+        d_slide = k * dt + c
+        fx = fy = mz = stick = loaded = power = 0.0
+        for seg in range(2):
+            lo = 0 if seg == 0 else n_x - k0
+            hi = n_x - k0 if seg == 0 else n_x
+            off = k0 if seg == 0 else k0 - n_x
+            hi = min(hi, entry_j)
+            if hi <= lo:
+                continue
+            exs, eys, sls = ex_j[lo + off:hi + off], ey_j[lo + off:hi + off], \
+                sl_j[lo + off:hi + off]
+            qs, xs = q_j[lo:hi], x[lo:hi]
+            sfx, sfy, smz, sst, sld = _isotropic_stick_pass(
+                exs, eys, sls, qs, xs, qscale, vsx, c_y, spin, 0.5 * dxc, dt, k, c,
+                mu_stick, mu_restick)
+            fx += sfx
+            fy += sfy
+            mz += smz
+            stick += sst
+            loaded += sld
+            for t in range(qs.shape[0]):
+                if sls[t] != SOLVE:
+                    continue
+                q = qs[t] * qscale
+                vsy = c_y - spin * (xs[t] + 0.5 * dxc)
+                etx = exs[t] - vsx * dt
+                ety = eys[t] - vsy * dt
+                esx = k * etx - c * vsx
+                esy = k * ety - c * vsy
+                v, mu = sliding_speed(esx, esy, d_slide, d_slide, q, friction)
+                m = mu * q
+                f = 1.0 / (d_slide * v + m)
+                exs[t] = etx - v * dt * esx * f
+                eys[t] = ety - v * dt * esy * f
+                sls[t] = 1
+                tx = m * esx * f
+                ty = m * esy * f
+                fx += tx
+                fy += ty
+                mz += xs[t] * ty
+                power += m * v
+        mz -= yj * fx
+        # cells in front of the entry cell carry no bristle in contact
+        for i in range(max(entry_j + 1, 0), n_x):
+            s = i + k0
+            if s >= n_x:
+                s -= n_x
+            ex[j, s] = 0.0
+            ey[j, s] = 0.0
+            sliding[j, s] = 0
+        if entry_j >= 0:                # the entering bristle: general update, part step
+            i = entry_j
+            s = i + k0
+            if s >= n_x:
+                s -= n_x
+            q = qz[j, i] * qscale
+            if q > 0.0:
+                h = frac_j * dt
+                vsy = c_y - spin * (x[i] + 0.5 * frac_j * dxc)
+                loaded += 1.0
+                enx, eny, tx, ty, slides, pw = update_bristle(
+                    0.0, 0.0, vsx, vsy, 0.0, 0.0, h, 0.0, q, k, k, c, c, mu_stick,
+                    friction)
+                ex[j, s] = enx
+                ey[j, s] = eny
+                sliding[j, s] = 1 if slides else 0
+                if slides:
+                    power += pw
+                else:
+                    stick += 1.0
+                fx += tx
+                fy += ty
+                mz += x[i] * ty - yj * tx
+            else:
+                ex[j, s] = 0.0
+                ey[j, s] = 0.0
+                sliding[j, s] = 0
+        row_out[n, j, O_FX] = fx * da
+        row_out[n, j, O_FY] = fy * da
+        row_out[n, j, O_MZ] = mz * da
+        row_out[n, j, O_STICK_AREA] = stick * da
+        row_out[n, j, O_LOADED_AREA] = loaded * da
+        row_out[n, j, O_POWER] = power * da
+
+
+@njit(cache=True, inline="always", error_model="numpy",
+      fastmath={"reassoc", "contract", "nsz", "arcp"})
+def _isotropic_stick_pass(exs, eys, sls, qs, xs, qscale, vsx, c_y, spin, half_dx, dt, k, c,
+                          mu_stick, mu_restick):
+    """Pass 1 of :func:`_advance_row_isotropic` over one contiguous run of cells (1-D
+    views indexed from 0): sticking bristles updated and summed, sliding ones marked
+    :data:`SOLVE` and left as they were, cells without pressure cleared. Returns the sums
+    ``(F_x, F_y, sum x tau_y, stick count, loaded count)`` of the sticking bristles."""
+    fx = fy = mz = stick = loaded = 0.0
+    for t in range(qs.shape[0]):
+        q = qs[t] * qscale
+        inside = q > 0.0
+        was = sls[t] == 1
+        vsy = c_y - spin * (xs[t] + half_dx)
+        etx = exs[t] - vsx * dt
+        ety = eys[t] - vsy * dt
+        esx = k * etx - c * vsx
+        esy = k * ety - c * vsy
+        bound = (mu_restick if was else mu_stick) * q
+        slides = inside and esx * esx + esy * esy > bound * bound
+        sticks = inside and not slides
+        exs[t] = etx if sticks else (exs[t] if slides else 0.0)
+        eys[t] = ety if sticks else (eys[t] if slides else 0.0)
+        sls[t] = SOLVE if slides else 0
+        tx = esx if sticks else 0.0
+        ty = esy if sticks else 0.0
+        fx += tx
+        fy += ty
+        mz += xs[t] * ty
+        stick += 1.0 if sticks else 0.0
+        loaded += 1.0 if inside else 0.0
+    return fx, fy, mz, stick, loaded

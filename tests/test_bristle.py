@@ -27,8 +27,11 @@ LAWS = {
 }
 
 
-def kernel_inputs(law: str, anisotropic: bool, ellipse: bool, seed: int = 3):
-    """A 5 x 12 grid, varied inputs over 40 steps: stick, break-away and re-stick."""
+def kernel_inputs(law: str, anisotropic: bool, ellipse: bool, seed: int = 3,
+                  damped: bool = False):
+    """A 5 x 12 grid, varied inputs over 40 steps: stick, break-away and re-stick.
+    Anisotropic: K_x = 0.6 K_y and C_x != C_y; else isotropic, with C = 2e6 N s/m^3 if
+    ``damped`` (the kernels' isotropic row loop)."""
     rng = np.random.default_rng(seed)
     n_y, n_x, a, b = 5, 12, 3.7e-3, 9e-3
     dx, dy = 2 * a / n_x, 2 * b / n_y
@@ -42,7 +45,8 @@ def kernel_inputs(law: str, anisotropic: bool, ellipse: bool, seed: int = 3):
     k = 4.2e8
     params = np.zeros(L.N_PARAMS)
     params[L.P_KX], params[L.P_KY] = (0.6 * k if anisotropic else k), k
-    params[L.P_CX], params[L.P_CY] = (1.2e6, 2e6) if anisotropic else (0.0, 0.0)
+    params[L.P_CX], params[L.P_CY] = ((1.2e6, 2e6) if anisotropic
+                                      else (2e6, 2e6) if damped else (0.0, 0.0))
     params[L.P_DX], params[L.P_DA] = dx, dx * dy
     friction = Friction(**LAWS[law])
     params[L.P_MU_STICK] = friction.static_value
@@ -73,9 +77,13 @@ def run(fn, inp, phase: int = 5):
 
 
 @pytest.mark.parametrize("law", list(LAWS))
-@pytest.mark.parametrize("anisotropic,ellipse", [(False, False), (True, True)])
-def test_kernel_equals_numpy_twin(law, anisotropic, ellipse):
-    inp = kernel_inputs(law, anisotropic, ellipse)
+@pytest.mark.parametrize("anisotropic,ellipse,damped", [(False, False, False),
+                                                        (False, True, True),
+                                                        (True, True, False)])
+def test_kernel_equals_numpy_twin(law, anisotropic, ellipse, damped):
+    """Every row loop of the kernel (coulomb radial return, isotropic, general) against
+    the NumPy twin, which has one general loop."""
+    inp = kernel_inputs(law, anisotropic, ellipse, damped=damped)
     out_nb, ex_nb, ey_nb, sl_nb = run(advance_rigid, inp)
     out_np, ex_np, ey_np, sl_np = run(advance_rigid_numpy, inp)
     scale = np.abs(out_np).max(axis=0) + 1e-300
