@@ -15,26 +15,59 @@ discretised implicitly (backward Euler for the dampers). Over a step the base of
 bristle moves by ``dd = D(now, cell i) - D(previous step, cell i+1)`` (entering
 bristles: from the leading edge of their row), which enters its trial deflection.
 
-Each step solves the coupled problem by Newton's method on the carcass unknowns with the
-stick stiffness as tangent: stuck bristles resist a base displacement with
-``K + C/h`` per unit area, sliding ones (at the friction limit) with ~0. The linearised
-system couples (v, psi, w) through the columns; with M = T + diag(K_i) (T the string
-matrix) it is reduced to 2 x 2 by three tridiagonal solves. The step's bristle state is
-committed once the carcass update is below ``tol``.
+Newton's method per step. The unknowns are c = (u [m], v [m], psi [rad], w_0..w_{n_x-1}
+[m]); the residual is
+
+    R_r(c) = (c_r + d_r/dt) c_r - (d_r/dt) c_r,old - F_r(c)     (r = u, v, psi; F = F_x,
+                                                                  F_y, M_z)
+    R_w(c) = T w - q(c)          (T: the string per column, q_i = sum_j tau_y dA in column i)
+
+Each bristle's base displacement is affine in c, ``dd = B c + const`` with the 2 x (3+n_x)
+map B: row x = e_u - y_j e_psi, row y = e_v + x_i e_psi + e_{w_i} (an entering bristle:
+dd_y = psi (x_i - a_j) + ..., dd_x = 0). With the bristle tangent ``G = d tau / d e_trial``
+[N/m^3] the Jacobian of the bristle forces is ``-H``, ``H = sum B^T G B dA``:
+
+  * a stuck bristle: ``G = diag(K_x + C_x/h, K_y + C_y/h)``;
+  * a sliding bristle of the radial return (coulomb or static-kinetic friction, K_x = K_y
+    = K, no damping): ``tau = mu q e_t/|e_t|``, so ``G = K r (I - n n^T)`` with
+    ``r = mu q / (K |e_t|)`` and ``n = e_t/|e_t|`` (a sliding bristle still resists a base
+    displacement across its sliding direction);
+  * a sliding bristle of any other law: G = 0 (the stick tangent; Newton converges
+    linearly instead of quadratically).
+
+An entering bristle adds only ``G_yy (x_i - a_j)^2 dA`` to H_psi,psi. The Newton system
+``(A + H) c' = F(c) + H c + D c_old`` (A = diag(c_r + d_r/dt) plus T, D = diag(d_r/dt))
+is reduced to 3 x 3 in (u, v, psi) by four tridiagonal solves with M = T + diag(K_i)
+(``K_i = sum_j G_yy dA`` of column i): w' = z_0 - Z c_r', Z = M^-1 P, P the column
+coupling (sum_j G_xy, K_i, x_i K_i - sum_j y_j G_xy). A rigid mode stays 0.
+
+Iteration (damped Newton). Predictor: ``c = c*_n + (c*_n - c*_{n-1})`` (linear
+extrapolation over the last two steps of this call, constant in the first), where ``c*``
+is a step's last Newton proposal, one Newton step more accurate than the committed c
+(so a run of steps accepted at their predictors stays close to the solution instead of
+drifting anywhere within tol of it). Evaluate all bristles at c, propose c' with
+the tangent above; converged when ``max(|u'-u|, |v'-v|, |psi'-psi| 2a, |w'-w|) <= tol``
+[m] (the committed bristles and carcass are the ones evaluated at c). Otherwise the trial
+``c + lam (c' - c)`` is evaluated and accepted when it lowers the residual norm
+(``|R| <= |R_old| (1 - 1e-4 lam)``, ``|R|^2 = sum R_r^2 + (R_psi/a)^2 + sum R_w^2`` [N]),
+else lam is halved (down to 1/64, which is accepted). The new bristle state is written to
+a second buffer that becomes the state when the step is committed (no copy per step).
 
 Arguments as :func:`treadsim_kernels.advance.advance_rigid`, plus
 
+  row_half_length (n_y,)         a_j of each row [m]
   carcass     (N_CARCASS,)       see layout
   cstate      (3 + n_x,)         [u, v, psi, w...], updated in place
-  work        (n_y, n_x, 4)      scratch: new ex, ey, sliding, stuck tangent
-  colq        (n_y, n_x)         scratch: tau_y dA per cell
-  rows        (n_y, 12)          scratch: per-row sums
-  tri         (n_x, 8)           scratch for the tridiagonal solves
+  work        (n_y, n_x, 4)      scratch: [G_xy dA, G_yy dA] per cell (string only)
+  colq        (n_y, n_x)         scratch: tau_y dA per cell (string only)
+  rows        (n_y, 12)          unused (kept for the callers)
+  tri         (n_x, 8)           unused (kept for the callers)
   eout        (n_steps, N_EOUT)  carcass and energy outputs per step
 """
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from .contact import update_bristle
@@ -63,6 +96,8 @@ from .layout import (
     E_STORED,
     E_U,
     E_V,
+    F_COULOMB,
+    F_STATIC_KINETIC,
     O_FX,
     O_FY,
     O_LOADED_AREA,
@@ -86,10 +121,23 @@ from .layout import (
 PARALLEL_MIN_CELLS = 20000
 """Grids with fewer bristles evaluate their rows on one thread."""
 
-# per-row sums in ``rows``
+FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
+
+# per-row sums (all per unit area times dA, i.e. forces [N], areas [m^2], powers [W], ...)
 R_FX, R_FY, R_MZ, R_STICK, R_LOADED, R_POWER = 0, 1, 2, 3, 4, 5
-R_KX, R_KXYY, R_INPUT, R_DAMP, R_OUT, R_WORK = 6, 7, 8, 9, 10, 11
-N_ROWS = 12
+R_INPUT, R_DAMP, R_OUT, R_WORK, R_STORED = 6, 7, 8, 9, 10
+# tangent sums of the row [N/m, N/m^2, N]: sum G_xx, G_xy, x G_xy, G_yy, x G_yy, x^2 G_yy
+# (times dA, entering bristle excluded) and G_yy (x_i - a_j)^2 dA of the entering bristle
+R_GXX, R_GXY, R_GXY_X, R_GYY, R_GYY_X, R_GYY_XX, R_GYY_ENTRY = 11, 12, 13, 14, 15, 16, 17
+N_SUMS = 18
+
+# H of the rigid modes, symmetric 3 x 3 in (u, v, psi), packed
+H_UU, H_UV, H_UP, H_VV, H_VP, H_PP = 0, 1, 2, 3, 4, 5
+N_H = 6
+
+# per-column scratch of the string solve
+Q_COL, GXY_COL, K_COL, P_COL, DIAG, Z0, ZU, ZV, ZP, SCRATCH = range(10)
+N_COLS = 10
 
 
 @njit(cache=True)
@@ -115,17 +163,197 @@ def _w_at(x0, xj, w, n_x, dx, ratio):
 
 
 @njit(cache=True)
-def _eval_row(j, k0, ex, ey, sliding, x, yj, qz, entry_j, frac_j, a_j, params, friction,
-              c_x, c_y, spin, dt, qscale, u, v, psi, w, u0, v0, psi0, w0, ratio, use_w,
-              work, colq, rows):
+def is_radial_return(params, friction):
+    """Coulomb or static-kinetic friction, isotropic stiffness, no damping."""
+    law = int(friction[0])
+    return ((law == F_COULOMB or law == F_STATIC_KINETIC) and params[P_KX] == params[P_KY]
+            and params[P_CX] == 0.0 and params[P_CY] == 0.0)
+
+
+@njit(cache=True)
+def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
+                    params, friction, carcass, cstate, drive, work, colq, rows, tri, out, eout):
+    n_y, n_x = ex.shape
+    n_c = S_W + n_x
+    fast = is_radial_return(params, friction)
+    mu_slide = (friction[1] if int(friction[0]) == F_COULOMB else friction[2]) if fast else 0.0
+    use_w = carcass[C_TENSION] > 0.0 and carcass[C_FOUNDATION] > 0.0
+    ratio = string_edge_ratio(params[P_DX], carcass[C_TENSION], carcass[C_FOUNDATION]) \
+        if use_w else 0.0
+    tol = carcass[C_TOL]
+    max_iter = int(carcass[C_MAX_ITER])
+    c_old = cstate.copy()           # committed carcass of the previous step
+    c_best = cstate.copy()          # its Newton-corrected estimate (predictor)
+    c_best_before = cstate.copy()   # the same one step before
+    c = np.empty(n_c)               # accepted iterate
+    c_next = np.empty(n_c)          # Newton proposal from c
+    c_try = np.empty(n_c)
+    ddy_col = np.empty(n_x)
+    sums = np.zeros((n_y, N_SUMS))
+    tot = np.zeros(N_SUMS)
+    hrr = np.zeros(N_H)
+    cols = np.zeros((n_x, N_COLS))
+    cur_x, cur_y, cur_s = ex, ey, sliding
+    nxt_x, nxt_y, nxt_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
+    swapped = False
+    for n in range(drive.shape[0]):
+        k0 = (phase + n + 1) % n_x
+        g = 1.0 if n > 0 else 0.0
+        for i in range(n_c):
+            c[i] = c_best[i] + g * (c_best[i] - c_best_before[i])
+        args = (cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
+                row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
+                use_w, work, colq, sums, tot, hrr, ddy_col, carcass)
+        r = _evaluate(c, *args)
+        _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio,
+                 params[P_DX], drive[n, D_DT], use_w)
+        lam = 1.0
+        iters = max_iter + 1
+        current_evaluated = True
+        for it in range(max_iter):
+            if _change(c, c_next, params[P_DX] * n_x, use_w) <= tol:
+                iters = it + 1
+                break
+            for i in range(n_c):
+                c_try[i] = c[i] + lam * (c_next[i] - c[i])
+            r_try = _evaluate(c_try, *args)
+            if r_try <= r * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
+                r = r_try
+                c[:] = c_try
+                _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio,
+                         params[P_DX], drive[n, D_DT], use_w)
+                lam = min(1.0, 2.0 * lam)
+                current_evaluated = True
+            else:
+                lam *= 0.5
+                current_evaluated = False
+        if not current_evaluated:
+            _evaluate(c, *args)
+        # commit: the bristles evaluated at c become the state
+        cur_x, nxt_x = nxt_x, cur_x
+        cur_y, nxt_y = nxt_y, cur_y
+        cur_s, nxt_s = nxt_s, cur_s
+        swapped = not swapped
+        c_old[:] = c
+        c_best_before[:] = c_best
+        c_best[:] = c_next if iters <= max_iter else c
+        _write_outputs(n, c, iters, tot, out, eout)
+    cstate[:] = c_old
+    if swapped:
+        ex[:, :] = cur_x
+        ey[:, :] = cur_y
+        sliding[:, :] = cur_s
+
+
+@njit(cache=True)
+def _change(c, c_next, length, use_w):
+    """Size of the Newton step [m]: max |du|, |dv|, |dpsi| * length (2a), |dw|."""
+    change = max(abs(c_next[S_U] - c[S_U]), abs(c_next[S_V] - c[S_V]),
+                 abs(c_next[S_PSI] - c[S_PSI]) * length)
+    if use_w:
+        for i in range(S_W, c.shape[0]):
+            change = max(change, abs(c_next[i] - c[i]))
+    return change
+
+
+@njit(cache=True)
+def _write_outputs(n, c, iters, tot, out, eout):
+    out[n, O_FX], out[n, O_FY], out[n, O_MZ] = tot[R_FX], tot[R_FY], tot[R_MZ]
+    out[n, O_STICK_AREA], out[n, O_LOADED_AREA] = tot[R_STICK], tot[R_LOADED]
+    out[n, O_POWER] = tot[R_POWER]
+    eout[n, E_U], eout[n, E_V], eout[n, E_PSI] = c[S_U], c[S_V], c[S_PSI]
+    eout[n, E_ITER] = iters
+    eout[n, E_INPUT_POWER] = tot[R_INPUT]
+    eout[n, E_DAMPING_POWER] = tot[R_DAMP]
+    eout[n, E_STORED] = tot[R_STORED]
+    eout[n, E_OUTFLOW] = tot[R_OUT]
+    eout[n, E_CARCASS_WORK] = tot[R_WORK]
+
+
+@njit(cache=True, parallel=True)
+def _evaluate(c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
+              row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio, use_w,
+              work, colq, sums, tot, hrr, ddy_col, carcass):
+    """All bristles of step n under carcass c into the ``nxt`` buffers, rows in parallel.
+
+    Fills ``tot`` (row sums added in row order), ``hrr`` (H of the rigid modes) and, with
+    a string, ``work`` and ``colq`` per cell. Returns the norm of the residual [N].
+    """
+    n_y, n_x = cur_x.shape
+    _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
+    if n_y * n_x >= PARALLEL_MIN_CELLS:
+        for j in prange(n_y):
+            _row(j, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
+                 entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n,
+                 c_old, ratio, use_w, work, colq, sums, ddy_col)
+    else:   # small grids: a parallel launch per evaluation costs more than it saves
+        for j in range(n_y):
+            _row(j, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
+                 entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n,
+                 c_old, ratio, use_w, work, colq, sums, ddy_col)
+    _reduce_rows(sums, y, tot, hrr)
+    return _residual_norm(c, c_old, tot, colq, carcass, ratio, params[P_DX], drive[n, D_DT],
+                          use_w)
+
+
+@njit(cache=True)
+def _column_displacement(c, c_old, x, dxc, use_w, ddy_col):
+    """dd_y of a bristle arriving in cell i from cell i+1 (the same for every row) [m]."""
+    n_x = x.shape[0]
+    for i in range(n_x):
+        x_next = x[i + 1] if i + 1 < n_x else x[i] + dxc
+        d_now = c[S_V] + c[S_PSI] * x[i]
+        d_prev = c_old[S_V] + c_old[S_PSI] * x_next
+        if use_w:
+            d_now += c[S_W + i]
+            d_prev += c_old[S_W + i + 1] if i + 1 < n_x else 0.0
+        ddy_col[i] = d_now - d_prev
+
+
+@njit(cache=True, inline="always")
+def _row(j, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
+         row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio, use_w,
+         work, colq, sums, ddy_col):
+    yj, a_j, entry_j = y[j], row_half_length[j], entry[j]
+    ddx = (c[S_U] - c[S_PSI] * yj) - (c_old[S_U] - c_old[S_PSI] * yj)
+    ddy_entry = 0.0
+    if 0 <= entry_j < x.shape[0]:
+        ddy_entry = c[S_PSI] * (x[entry_j] - a_j)
+        if use_w:
+            ddy_entry += c[S_W + entry_j] - _w_at(x[0], a_j, c[S_W:], x.shape[0],
+                                                  params[P_DX], ratio)
+    # per-cell outputs only for the string (None: compiled without them)
+    if fast and use_w:
+        _eval_row_radial(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
+                         entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col,
+                         ddy_entry, (work, colq), sums)
+    elif fast:
+        _eval_row_radial(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
+                         entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col,
+                         ddy_entry, None, sums)
+    elif use_w:
+        _eval_row(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
+                  entry_frac[j], a_j, params, friction, drive, n, ddx, ddy_col, ddy_entry,
+                  (work, colq), sums)
+    else:
+        _eval_row(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
+                  entry_frac[j], a_j, params, friction, drive, n, ddx, ddy_col, ddy_entry,
+                  None, sums)
+
+
+@njit(cache=True)
+def _eval_row(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_j, frac_j, a_j,
+              params, friction, drive, n, ddx, ddy_col, ddy_entry, cells, sums):
+    """Row j with the general contact law (:func:`update_bristle`); stick tangent."""
     n_x = ex.shape[1]
     kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
     dxc, da = params[P_DX], params[P_DA]
     mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
-    for c in range(rows.shape[1]):
-        rows[j, c] = 0.0
+    c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
+    qscale = drive[n, D_QSCALE]
+    for col in range(N_SUMS):
+        sums[j, col] = 0.0
     vsx = c_x + spin * yj
-    ddx = (u - psi * yj) - (u0 - psi0 * yj)
     for i in range(n_x):
         k = i + k0
         if k >= n_x:
@@ -133,224 +361,245 @@ def _eval_row(j, k0, ex, ey, sliding, x, yj, qz, entry_j, frac_j, a_j, params, f
         q = qz[j, i] * qscale
         eox = ex[j, k]
         eoy = ey[j, k]
-        if q <= 0.0 or i > entry_j or i == entry_j:
+        if q <= 0.0 or i >= entry_j:
             # the stored bristle leaves the contact (or is already outside)
-            rows[j, R_OUT] += 0.5 * (kx * eox * eox + ky * eoy * eoy) * da
+            sums[j, R_OUT] += 0.5 * (kx * eox * eox + ky * eoy * eoy) * da
         if q <= 0.0 or i > entry_j:
-            work[j, i, 0] = 0.0
-            work[j, i, 1] = 0.0
-            work[j, i, 2] = 0.0
-            work[j, i, 3] = 0.0
-            colq[j, i] = 0.0
+            _clear_cell(j, i, k, ex_n, ey_n, sl_n, cells)
             continue
-        d_now = v + psi * x[i] + (w[i] if use_w else 0.0)
         if i == entry_j:
             eox = 0.0
             eoy = 0.0
             was_sliding = False
             h = frac_j * dt
             xm = x[i] + 0.5 * frac_j * dxc
-            d_prev = v + psi * a_j + (_w_at(x[0], a_j, w, n_x, dxc, ratio) if use_w else 0.0)
             ddx_i = 0.0
+            ddy = ddy_entry
         else:
             was_sliding = sliding[j, k] == 1
             h = dt
             xm = x[i] + 0.5 * dxc
-            d_prev = v0 + psi0 * x[i + 1] + (w0[i + 1] if use_w else 0.0)
             ddx_i = ddx
-        ddy = d_now - d_prev
+            ddy = ddy_col[i]
         inv_h = 1.0 / h
         vsy = c_y - spin * xm
         enx, eny, tx, ty, slides, pw = update_bristle(
             eox, eoy, vsx, vsy, ddx_i, ddy, h, inv_h, q, kx, ky, cx, cy,
             mu_restick if was_sliding else mu_stick, friction)
-        work[j, i, 0] = enx
-        work[j, i, 1] = eny
-        work[j, i, 2] = 1.0 if slides else 0.0
-        rows[j, R_LOADED] += da
+        ex_n[j, k] = enx
+        ey_n[j, k] = eny
+        sl_n[j, k] = 1 if slides else 0
+        sums[j, R_LOADED] += da
+        gxx = 0.0 if slides else (kx + cx * inv_h) * da
+        gyy = 0.0 if slides else (ky + cy * inv_h) * da
         if slides:
-            work[j, i, 3] = 0.0
-            rows[j, R_POWER] += pw * da
+            sums[j, R_POWER] += pw * da
         else:
-            work[j, i, 3] = (ky + cy * inv_h) * da
-            rows[j, R_STICK] += da
-            rows[j, R_KX] += (kx + cx * inv_h) * da
-            rows[j, R_KXYY] += (kx + cx * inv_h) * yj * yj * da
-        rows[j, R_FX] += tx * da
-        rows[j, R_FY] += ty * da
-        rows[j, R_MZ] += (x[i] * ty - yj * tx) * da
-        colq[j, i] = ty * da
-        rows[j, R_INPUT] -= (tx * vsx + ty * vsy) * da
+            sums[j, R_STICK] += da
+        if i == entry_j:
+            sums[j, R_GYY_ENTRY] += gyy * (x[i] - a_j) ** 2
+            gxx = gyy = 0.0
+        else:
+            sums[j, R_GXX] += gxx
+            sums[j, R_GYY] += gyy
+            sums[j, R_GYY_X] += gyy * x[i]
+            sums[j, R_GYY_XX] += gyy * x[i] * x[i]
+        sums[j, R_FX] += tx * da
+        sums[j, R_FY] += ty * da
+        sums[j, R_MZ] += (x[i] * ty - yj * tx) * da
+        sums[j, R_INPUT] -= (tx * vsx + ty * vsy) * da
         rx = (enx - eox) * inv_h
         ry = (eny - eoy) * inv_h
-        rows[j, R_DAMP] += (cx * rx * rx + cy * ry * ry) * da
-        rows[j, R_WORK] += (tx * ddx_i + ty * ddy) * da
+        sums[j, R_DAMP] += (cx * rx * rx + cy * ry * ry) * da
+        sums[j, R_WORK] += (tx * ddx_i + ty * ddy) * da
+        sums[j, R_STORED] += 0.5 * (kx * enx * enx + ky * eny * eny) * da
+        _set_cell(cells, j, i, 0.0, gyy, ty * da)
 
 
-@njit(cache=True)
-def _tridiag(lower, diag, upper, rhs, out, scratch):
-    """Thomas algorithm for a tridiagonal system (lower[0], upper[-1] unused)."""
-    n = diag.shape[0]
-    scratch[0] = upper[0] / diag[0]
-    out[0] = rhs[0] / diag[0]
-    for i in range(1, n):
-        m = diag[i] - lower[i] * scratch[i - 1]
-        scratch[i] = upper[i] / m if i < n - 1 else 0.0
-        out[i] = (rhs[i] - lower[i] * out[i - 1]) / m
-    for i in range(n - 2, -1, -1):
-        out[i] -= scratch[i] * out[i + 1]
+@njit(cache=True, inline="always")
+def _clear_cell(j, i, k, ex_n, ey_n, sl_n, cells):
+    """A cell without a bristle in contact: zero state, no force, no tangent."""
+    ex_n[j, k] = 0.0
+    ey_n[j, k] = 0.0
+    sl_n[j, k] = 0
+    _set_cell(cells, j, i, 0.0, 0.0, 0.0)
 
 
-@njit(cache=True)
-def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
-                    params, friction, carcass, cstate, drive, work, colq, rows, tri, out, eout):
-    n_y, n_x = ex.shape
-    dxc = params[P_DX]
-    kx, ky = params[P_KX], params[P_KY]
-    cu, cv, cp = carcass[C_KX], carcass[C_KY], carcass[C_KPSI]
-    tension, found = carcass[C_TENSION], carcass[C_FOUNDATION]
-    use_u, use_v, use_p = cu > 0.0, cv > 0.0, cp > 0.0
-    use_w = tension > 0.0 and found > 0.0
-    tol = carcass[C_TOL]
-    max_iter = int(carcass[C_MAX_ITER])
-    ratio = string_edge_ratio(dxc, tension, found) if use_w else 0.0
-    w0 = cstate[S_W:].copy()
-    w = cstate[S_W:].copy()
-    w_next = cstate[S_W:].copy()
-    w_try = cstate[S_W:].copy()
-    wm = cstate[S_W:].copy()                 # carcass one step before the previous
-    um, vm, pm = cstate[S_U], cstate[S_V], cstate[S_PSI]
-    for n in range(drive.shape[0]):
-        c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
-        qscale = drive[n, D_QSCALE]
-        k0 = (phase + n + 1) % n_x
-        u0, v0, p0 = cstate[S_U], cstate[S_V], cstate[S_PSI]
-        # predictor: extrapolate the carcass from the last two steps of this call
-        g = 1.0 if n > 0 else 0.0
-        for i in range(n_x):
-            w0[i] = cstate[S_W + i]
-            w[i] = w0[i] + g * (w0[i] - wm[i])
-        # damped Newton on the carcass: propose with the stick tangent, accept a trial
-        # when it lowers the residual norm, else halve the step (bristles flipping between
-        # stick and slip can make the full step overshoot)
-        u, v, psi = u0 + g * (u0 - um), v0 + g * (v0 - vm), p0 + g * (p0 - pm)
-        fx, fy, mz, kxs, kxyy, r = _evaluate(
-            ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length, params,
-            friction, c_x, c_y, spin, dt, qscale, u, v, psi, w, u0, v0, p0, w0, ratio,
-            use_w, work, colq, rows, tri, carcass, use_u, use_v, use_p)
-        un, vn, pn = _propose(n_x, x, colq, work, tri, w, w0, w_next, u, v, psi, u0, v0, p0,
-                              fx, fy, mz, kxs, kxyy, carcass, ratio, dxc, dt, use_u, use_v,
-                              use_p, use_w)
-        lam = 1.0
-        iters = max_iter + 1
-        current_evaluated = True
-        for it in range(max_iter):
-            change = max(abs(un - u), abs(vn - v), abs(pn - psi) * dxc * n_x)
-            if use_w:
-                for i in range(n_x):
-                    change = max(change, abs(w_next[i] - w[i]))
-            if change <= tol:
-                iters = it + 1
-                break
-            ut, vt, pt = u + lam * (un - u), v + lam * (vn - v), psi + lam * (pn - psi)
-            for i in range(n_x):
-                w_try[i] = w[i] + lam * (w_next[i] - w[i])
-            fx_t, fy_t, mz_t, kxs_t, kxyy_t, r_t = _evaluate(
-                ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length, params,
-                friction, c_x, c_y, spin, dt, qscale, ut, vt, pt, w_try, u0, v0, p0, w0,
-                ratio, use_w, work, colq, rows, tri, carcass, use_u, use_v, use_p)
-            if r_t <= r * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
-                u, v, psi, r = ut, vt, pt, r_t
-                fx, fy, mz, kxs, kxyy = fx_t, fy_t, mz_t, kxs_t, kxyy_t
-                for i in range(n_x):
-                    w[i] = w_try[i]
-                un, vn, pn = _propose(n_x, x, colq, work, tri, w, w0, w_next, u, v, psi, u0,
-                                      v0, p0, fx, fy, mz, kxs, kxyy, carcass, ratio, dxc, dt,
-                                      use_u, use_v, use_p, use_w)
-                lam = min(1.0, 2.0 * lam)
-                current_evaluated = True
+@njit(cache=True, inline="always")
+def _set_cell(cells, j, i, g_xy, g_yy, q_y):
+    """Per-cell outputs of the string, ``cells = (work, colq)``: G_xy dA, G_yy dA [N/m],
+    tau_y dA [N]; nothing when ``cells`` is None (no string)."""
+    if cells is not None:
+        work, colq = cells
+        work[j, i, 0] = g_xy
+        work[j, i, 1] = g_yy
+        colq[j, i] = q_y
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def _eval_row_radial(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_j, frac_j,
+                     a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, cells, sums):
+    """:func:`_eval_row` for the radial return (:func:`is_radial_return`): a sliding
+    bristle is ``e = e_t mu q / (K |e_t|)``, ``v = (|e_t| - mu q / K) / h``, with the
+    consistent tangent ``G = K r (I - e_t e_t^T / |e_t|^2)``, ``r = mu q / (K |e_t|)``
+    (r = 1 and G = K I when stuck). Branch-free over the cells behind the entry cell so
+    that the loop vectorises; the sums may be reassociated (they differ from
+    :func:`_eval_row` by rounding)."""
+    n_x = ex.shape[1]
+    k, dxc, da = params[P_KY], params[P_DX], params[P_DA]
+    inv_k = 1.0 / k
+    mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
+    c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
+    qscale = drive[n, D_QSCALE] * inv_k            # q / K: a deflection per unit pressure
+    vsx = c_x + spin * yj
+    fx = fy = mz = stick = loaded = power = inp = wrk = outflow = stored = 0.0
+    gxx = gxy = gxy_x = gyy = gyy_x = gyy_xx = 0.0
+    for seg in range(2):        # cells behind the entry cell: two runs of the ring buffer
+        lo = 0 if seg == 0 else n_x - k0
+        hi = n_x - k0 if seg == 0 else n_x
+        off = k0 if seg == 0 else k0 - n_x
+        hi = min(hi, entry_j)
+        for i in range(lo, hi):
+            s = i + off
+            qk = qz[j, i] * qscale
+            inside = qk > 0.0
+            vsy = c_y - spin * (x[i] + 0.5 * dxc)
+            eox = ex[j, s]
+            eoy = ey[j, s]
+            ddy = ddy_col[i]
+            etx = eox - vsx * dt - ddx
+            ety = eoy - vsy * dt - ddy
+            e2 = etx * etx + ety * ety
+            bound = (mu_restick if sliding[j, s] == 1 else mu_stick) * qk
+            slides = inside and e2 > bound * bound
+            emag = math.sqrt(e2)
+            lim = mu_slide * qk
+            r = lim / emag if slides else (1.0 if inside else 0.0)
+            a = r / e2 if slides else 0.0          # G / K = r I - a e_t e_t^T
+            enx = etx * r
+            eny = ety * r
+            ex_n[j, s] = enx
+            ey_n[j, s] = eny
+            sl_n[j, s] = 1 if slides else 0
+            tx = k * enx
+            ty = k * eny
+            fx += tx
+            fy += ty
+            mz += x[i] * ty                      # - y_j F_x is added after the loop
+            stick += 1.0 if (inside and not slides) else 0.0
+            loaded += 1.0 if inside else 0.0
+            power += (lim * (emag - lim)) if slides else 0.0
+            inp += tx * vsx + ty * vsy
+            wrk += tx * ddx + ty * ddy
+            outflow += 0.0 if inside else (eox * eox + eoy * eoy)
+            stored += enx * enx + eny * eny
+            g_xx = r - a * etx * etx
+            g_xy = -a * etx * ety
+            g_yy = r - a * ety * ety
+            gxx += g_xx
+            gxy += g_xy
+            gxy_x += g_xy * x[i]
+            gyy += g_yy
+            gyy_x += g_yy * x[i]
+            gyy_xx += g_yy * x[i] * x[i]
+            _set_cell(cells, j, i, k * g_xy * da, k * g_yy * da, ty * da)
+    mz -= yj * fx
+    power *= k / dt
+    # cells in front of the entry cell carry no bristle in contact
+    for i in range(max(entry_j + 1, 0), n_x):
+        s = i + k0
+        if s >= n_x:
+            s -= n_x
+        outflow += ex[j, s] ** 2 + ey[j, s] ** 2
+        _clear_cell(j, i, s, ex_n, ey_n, sl_n, cells)
+    gyy_entry = 0.0
+    if 0 <= entry_j < n_x:        # the entering bristle (part of a step) replaces the stored
+        i = entry_j
+        s = i + k0
+        if s >= n_x:
+            s -= n_x
+        outflow += ex[j, s] ** 2 + ey[j, s] ** 2
+        qk = qz[j, i] * qscale
+        if qk > 0.0:
+            h = frac_j * dt
+            vsy = c_y - spin * (x[i] + 0.5 * frac_j * dxc)
+            etx = -vsx * h
+            ety = -vsy * h - ddy_entry
+            e2 = etx * etx + ety * ety
+            lim0 = mu_stick * qk
+            loaded += 1.0
+            if e2 <= lim0 * lim0:
+                r, g_yy = 1.0, 1.0
+                sl_n[j, s] = 0
+                stick += 1.0
             else:
-                lam *= 0.5
-                current_evaluated = False
-        if not current_evaluated:
-            _evaluate(ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length,
-                      params, friction, c_x, c_y, spin, dt, qscale, u, v, psi, w, u0, v0, p0,
-                      w0, ratio, use_w, work, colq, rows, tri, carcass, use_u, use_v, use_p)
-        # commit the bristles evaluated with the accepted carcass (u, v, psi, w)
-        for j in range(n_y):
-            for i in range(n_x):
-                k = i + k0
-                if k >= n_x:
-                    k -= n_x
-                ex[j, k] = work[j, i, 0]
-                ey[j, k] = work[j, i, 1]
-                sliding[j, k] = 1 if work[j, i, 2] > 0.5 else 0
-        um, vm, pm = u0, v0, p0
-        for i in range(n_x):
-            wm[i] = w0[i]
-        cstate[S_U], cstate[S_V], cstate[S_PSI] = u, v, psi
-        for i in range(n_x):
-            cstate[S_W + i] = w[i]
-        tot = rows[0].copy()
-        for j in range(1, n_y):
-            for c in range(N_ROWS):
-                tot[c] += rows[j, c]
-        out[n, O_FX], out[n, O_FY], out[n, O_MZ] = tot[R_FX], tot[R_FY], tot[R_MZ]
-        out[n, O_STICK_AREA], out[n, O_LOADED_AREA] = tot[R_STICK], tot[R_LOADED]
-        out[n, O_POWER] = tot[R_POWER]
-        stored = 0.0
-        for j in range(n_y):
-            for i in range(n_x):
-                stored += 0.5 * (kx * work[j, i, 0] ** 2 + ky * work[j, i, 1] ** 2)
-        eout[n, E_U], eout[n, E_V], eout[n, E_PSI] = u, v, psi
-        eout[n, E_ITER] = iters
-        eout[n, E_INPUT_POWER] = tot[R_INPUT]
-        eout[n, E_DAMPING_POWER] = tot[R_DAMP]
-        eout[n, E_STORED] = stored * params[P_DA]
-        eout[n, E_OUTFLOW] = tot[R_OUT]
-        eout[n, E_CARCASS_WORK] = tot[R_WORK]
+                emag = math.sqrt(e2)
+                lim = mu_slide * qk
+                r = lim / emag
+                g_yy = r - r / e2 * ety * ety
+                sl_n[j, s] = 1
+                power += k * lim * (emag - lim) / h
+            enx, eny = etx * r, ety * r
+            ex_n[j, s], ey_n[j, s] = enx, eny
+            tx, ty = k * enx, k * eny
+            fx += tx
+            fy += ty
+            mz += x[i] * ty - yj * tx
+            inp += tx * vsx + ty * vsy
+            wrk += ty * ddy_entry
+            stored += enx * enx + eny * eny
+            gyy_entry = g_yy * (x[i] - a_j) ** 2
+            _set_cell(cells, j, i, 0.0, 0.0, ty * da)
+        else:
+            _clear_cell(j, i, s, ex_n, ey_n, sl_n, cells)
+    sums[j, R_FX], sums[j, R_FY], sums[j, R_MZ] = fx * da, fy * da, mz * da
+    sums[j, R_STICK], sums[j, R_LOADED], sums[j, R_POWER] = stick * da, loaded * da, power * da
+    sums[j, R_INPUT], sums[j, R_DAMP], sums[j, R_WORK] = -inp * da, 0.0, wrk * da
+    sums[j, R_OUT], sums[j, R_STORED] = 0.5 * k * outflow * da, 0.5 * k * stored * da
+    kda = k * da
+    sums[j, R_GXX], sums[j, R_GXY], sums[j, R_GXY_X] = gxx * kda, gxy * kda, gxy_x * kda
+    sums[j, R_GYY], sums[j, R_GYY_X], sums[j, R_GYY_XX] = gyy * kda, gyy_x * kda, gyy_xx * kda
+    sums[j, R_GYY_ENTRY] = gyy_entry * kda
 
 
-@njit(cache=True, parallel=True)
-def _evaluate(ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length, params,
-              friction, c_x, c_y, spin, dt, qscale, u, v, psi, w, u0, v0, p0, w0, ratio,
-              use_w, work, colq, rows, tri, carcass, use_u, use_v, use_p):
-    """All bristles of the step under carcass (u, v, psi, w), rows in parallel.
+@njit(cache=True)
+def _reduce_rows(sums, y, tot, hrr):
+    """Totals over rows in the order 0..n_y-1 and H of the rigid modes (module docstring)."""
+    for col in range(N_SUMS):
+        tot[col] = 0.0
+    for m in range(N_H):
+        hrr[m] = 0.0
+    for j in range(sums.shape[0]):
+        for col in range(N_SUMS):
+            tot[col] += sums[j, col]
+        yj = y[j]
+        hrr[H_UP] += -yj * sums[j, R_GXX] + sums[j, R_GXY_X]
+        hrr[H_VP] += -yj * sums[j, R_GXY] + sums[j, R_GYY_X]
+        hrr[H_PP] += (yj * yj * sums[j, R_GXX] - 2.0 * yj * sums[j, R_GXY_X]
+                      + sums[j, R_GYY_XX] + sums[j, R_GYY_ENTRY])
+    hrr[H_UU], hrr[H_UV], hrr[H_VV] = tot[R_GXX], tot[R_GXY], tot[R_GYY]
 
-    Returns the totals ``(F_x, F_y, M_z, K_x, K_xyy)`` and the norm of the carcass
-    residual [N]: ``c' d - (F + d/dt d0)`` per rigid mode (M_z over the half length) and
-    ``T w - q`` per string column.
-    """
-    n_y, n_x = ex.shape
-    if n_y * n_x >= PARALLEL_MIN_CELLS:
-        for j in prange(n_y):
-            _eval_row(j, k0, ex, ey, sliding, x, y[j], qz, entry[j], entry_frac[j],
-                      row_half_length[j], params, friction, c_x, c_y, spin, dt, qscale,
-                      u, v, psi, w, u0, v0, p0, w0, ratio, use_w, work, colq, rows)
-    else:   # small grids: a parallel launch per evaluation costs more than it saves
-        for j in range(n_y):
-            _eval_row(j, k0, ex, ey, sliding, x, y[j], qz, entry[j], entry_frac[j],
-                      row_half_length[j], params, friction, c_x, c_y, spin, dt, qscale,
-                      u, v, psi, w, u0, v0, p0, w0, ratio, use_w, work, colq, rows)
-    fx = fy = mz = kxs = kxyy = 0.0
-    for j in range(n_y):
-        fx += rows[j, R_FX]
-        fy += rows[j, R_FY]
-        mz += rows[j, R_MZ]
-        kxs += rows[j, R_KX]
-        kxyy += rows[j, R_KXYY]
-    half = 0.5 * params[P_DX] * n_x
+
+@njit(cache=True)
+def _residual_norm(c, c_old, tot, colq, carcass, ratio, dxc, dt, use_w):
+    """|R| [N]: the rigid modes' equilibrium (M_z over the half length) and, per string
+    column, ``T w - q``."""
+    n_y, n_x = colq.shape
+    half = 0.5 * dxc * n_x
     r2 = 0.0
-    if use_u:
-        r2 += ((carcass[C_KX] + carcass[C_DX] / dt) * u - carcass[C_DX] / dt * u0 - fx) ** 2
-    if use_v:
-        r2 += ((carcass[C_KY] + carcass[C_DY] / dt) * v - carcass[C_DY] / dt * v0 - fy) ** 2
-    if use_p:
-        r2 += (((carcass[C_KPSI] + carcass[C_DPSI] / dt) * psi - carcass[C_DPSI] / dt * p0
-                - mz) / half) ** 2
+    if carcass[C_KX] > 0.0:
+        r2 += ((carcass[C_KX] + carcass[C_DX] / dt) * c[S_U] - carcass[C_DX] / dt * c_old[S_U]
+               - tot[R_FX]) ** 2
+    if carcass[C_KY] > 0.0:
+        r2 += ((carcass[C_KY] + carcass[C_DY] / dt) * c[S_V] - carcass[C_DY] / dt * c_old[S_V]
+               - tot[R_FY]) ** 2
+    if carcass[C_KPSI] > 0.0:
+        r2 += (((carcass[C_KPSI] + carcass[C_DPSI] / dt) * c[S_PSI]
+                - carcass[C_DPSI] / dt * c_old[S_PSI] - tot[R_MZ]) / half) ** 2
     if use_w:
-        s = carcass[C_TENSION] / params[P_DX]
-        kw_dx = carcass[C_FOUNDATION] * params[P_DX]
+        s = carcass[C_TENSION] / dxc
+        kw_dx = carcass[C_FOUNDATION] * dxc
+        w = c[S_W:]
         for i in range(n_x):
             q = 0.0
             for j in range(n_y):
@@ -358,111 +607,113 @@ def _evaluate(ex, ey, sliding, k0, x, y, qz, entry, entry_frac, row_half_length,
             left = w[i - 1] if i > 0 else ratio * w[0]
             right = w[i + 1] if i < n_x - 1 else ratio * w[n_x - 1]
             r2 += (s * (2.0 * w[i] - left - right) + kw_dx * w[i] - q) ** 2
-    return fx, fy, mz, kxs, kxyy, math.sqrt(r2)
+    return math.sqrt(r2)
 
 
 @njit(cache=True)
-def _propose(n_x, x, colq, work, tri, w, w0, w_next, u, v, psi, u0, v0, p0, fx, fy, mz, kxs,
-             kxyy, carcass, ratio, dxc, dt, use_u, use_v, use_p, use_w):
-    """Newton proposal (u', v', psi') with the stick tangent; fills ``w_next``."""
-    un = 0.0
-    if use_u:
-        du = carcass[C_DX]
-        un = (fx + kxs * u + du / dt * u0) / (carcass[C_KX] + du / dt + kxs)
-    vn, pn = _lateral_update(n_x, x, colq, work, tri, w, w0, w_next, v, psi, v0, p0, fy, mz,
-                             kxyy, carcass[C_KY], carcass[C_DY], carcass[C_KPSI],
-                             carcass[C_DPSI], carcass[C_TENSION], carcass[C_FOUNDATION],
-                             ratio, dxc, dt, use_v, use_p, use_w)
-    return un, vn, pn
+def _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio, dxc, dt,
+             use_w):
+    """Newton proposal c' from the tangent of the last evaluation (module docstring)."""
+    damp = np.array([carcass[C_DX], carcass[C_DY], carcass[C_DPSI]]) / dt
+    stiff = np.array([carcass[C_KX], carcass[C_KY], carcass[C_KPSI]])
+    s = np.empty((3, 3))
+    s[0, 0], s[0, 1], s[0, 2] = hrr[H_UU], hrr[H_UV], hrr[H_UP]
+    s[1, 0], s[1, 1], s[1, 2] = hrr[H_UV], hrr[H_VV], hrr[H_VP]
+    s[2, 0], s[2, 1], s[2, 2] = hrr[H_UP], hrr[H_VP], hrr[H_PP]
+    b = np.empty(3)
+    for a in range(3):
+        b[a] = (tot[R_FX + a] + s[a, 0] * c[S_U] + s[a, 1] * c[S_V] + s[a, 2] * c[S_PSI]
+                + damp[a] * c_old[S_U + a])
+        s[a, a] += stiff[a] + damp[a]
+    if use_w:
+        _reduce_string(c, b, s, x, y, work, colq, cols, carcass, ratio, dxc)
+    for a in range(3):
+        if not stiff[a] > 0.0:          # a rigid mode stays 0
+            for m in range(3):
+                s[a, m] = 0.0
+                s[m, a] = 0.0
+            s[a, a] = 1.0
+            b[a] = 0.0
+    _solve3(s, b)
+    c_next[S_U], c_next[S_V], c_next[S_PSI] = b[0], b[1], b[2]
+    n_x = x.shape[0]
+    for i in range(n_x):
+        if use_w:
+            c_next[S_W + i] = (cols[i, Z0] - b[0] * cols[i, ZU] - b[1] * cols[i, ZV]
+                               - b[2] * cols[i, ZP])
+        else:
+            c_next[S_W + i] = c[S_W + i]
 
 
 @njit(cache=True)
-def _lateral_update(n_x, x, colq, work, tri, w, w0, w_next, v, psi, v0, p0, fy, mz, kxyy,
-                    cv, dv, cp, dp, tension, found, ratio, dxc, dt, use_v, use_p, use_w):
-    """Newton update of (v, psi, w) with the stick tangent; returns (v', psi'), fills w_next.
-
-    Column i: force q_i(D) ~ q_i - K_i (D' - D), D = v + psi x_i + w_i. Equations:
-      (c_v + d_v/dt) v' + sum K_i D'_i = F_y + sum K_i D_i + (d_v/dt) v0
-      (c_p + d_p/dt + Kxyy) psi' + sum K_i x_i D'_i = M_z + sum K_i x_i D_i + Kxyy psi
-                                                      + (d_p/dt) psi0
-      (T + diag K) w' + K (v' + psi' x) = q + K D             (T: the string, per column)
-    """
+def _reduce_string(c, b, s, x, y, work, colq, cols, carcass, ratio, dxc):
+    """Eliminate w: M w' + P c_r' = b_w with M = T + diag(K_i); updates the 3 x 3 system
+    (s, b) to ``(s - P^T Z) c_r' = b - P^T z_0`` and leaves z_0, Z = M^-1 P in ``cols``."""
     n_y = colq.shape[0]
-    # column force and tangent, summed over rows in a fixed order
+    n_x = x.shape[0]
+    tension = carcass[C_TENSION]
     for i in range(n_x):
-        qi = 0.0
-        ki = 0.0
+        q = gxy = gyy = ygxy = 0.0
         for j in range(n_y):
-            qi += colq[j, i]
-            ki += work[j, i, 3]
-        tri[i, 0] = qi
-        tri[i, 1] = ki
-    sum_kd = 0.0
-    sum_kxd = 0.0
+            q += colq[j, i]
+            gxy += work[j, i, 0]
+            gyy += work[j, i, 1]
+            ygxy += y[j] * work[j, i, 0]
+        cols[i, Q_COL], cols[i, GXY_COL], cols[i, K_COL] = q, gxy, gyy
+        cols[i, P_COL] = x[i] * gyy - ygxy
+    w = c[S_W:]
     for i in range(n_x):
-        d = v + psi * x[i] + (w[i] if use_w else 0.0)
-        sum_kd += tri[i, 1] * d
-        sum_kxd += tri[i, 1] * x[i] * d
-    av = (cv + dv / dt) if use_v else 0.0
-    ap = (cp + dp / dt + kxyy) if use_p else 0.0
-    rv = fy + sum_kd + dv / dt * v0 if use_v else 0.0
-    rp = mz + sum_kxd + kxyy * psi + dp / dt * p0 if use_p else 0.0
-    if use_w:
-        # T w: per column force of the string, S (2w_i - w_{i-1} - w_{i+1}) / dx + k_w w_i dx
-        s = tension / dxc
+        p_u, p_v, p_p = cols[i, GXY_COL], cols[i, K_COL], cols[i, P_COL]
+        b[0] += p_u * w[i]
+        b[1] += p_v * w[i]
+        b[2] += p_p * w[i]
+        cols[i, Z0] = (cols[i, Q_COL] + p_u * c[S_U] + p_v * c[S_V] + p_p * c[S_PSI]
+                       + p_v * w[i])
+        cols[i, ZU], cols[i, ZV], cols[i, ZP] = p_u, p_v, p_p
+    # M = T + diag K: -S/dx off the diagonal, 2 S/dx + k_w dx + K_i on it (ghost cells)
+    st = tension / dxc
+    for i in range(n_x):
+        cols[i, DIAG] = 2.0 * st + carcass[C_FOUNDATION] * dxc + cols[i, K_COL]
+    cols[0, DIAG] -= st * ratio
+    cols[n_x - 1, DIAG] -= st * ratio
+    for col in (Z0, ZU, ZV, ZP):
+        _tridiag_const(-st, cols[:, DIAG], cols[:, col], cols[:, SCRATCH])
+    p_cols = (GXY_COL, K_COL, P_COL)
+    z_cols = (ZU, ZV, ZP)
+    for a in range(3):
         for i in range(n_x):
-            tri[i, 2] = -s                                  # lower
-            tri[i, 4] = -s                                  # upper
-            tri[i, 3] = 2.0 * s + found * dxc + tri[i, 1]   # diag
-        tri[0, 3] -= s * ratio
-        tri[n_x - 1, 3] -= s * ratio
-        # three solves: M z0 = q + K D,  M z1 = K,  M z2 = K x
-        for i in range(n_x):
-            d = v + psi * x[i] + w[i]
-            tri[i, 5] = tri[i, 0] + tri[i, 1] * d
-        _tridiag(tri[:, 2], tri[:, 3], tri[:, 4], tri[:, 5], w_next, tri[:, 6])
-        for i in range(n_x):
-            tri[i, 5] = tri[i, 1]
-        _tridiag(tri[:, 2], tri[:, 3], tri[:, 4], tri[:, 5], tri[:, 7], tri[:, 6])
-        z1 = tri[:, 7].copy()
-        for i in range(n_x):
-            tri[i, 5] = tri[i, 1] * x[i]
-        _tridiag(tri[:, 2], tri[:, 3], tri[:, 4], tri[:, 5], tri[:, 7], tri[:, 6])
-        z2 = tri[:, 7]
-        # w' = z0 - v' z1 - psi' z2; D' = v' + psi' x + w'
-        # sum K D' = sum K z0 + v' sum K (1 - z1) + psi' sum K (x - z2)
-        k_z0 = k_1 = k_x = kx_z0 = kx_1 = kx_x = 0.0
-        for i in range(n_x):
-            ki = tri[i, 1]
-            k_z0 += ki * w_next[i]
-            k_1 += ki * (1.0 - z1[i])
-            k_x += ki * (x[i] - z2[i])
-            kx_z0 += ki * x[i] * w_next[i]
-            kx_1 += ki * x[i] * (1.0 - z1[i])
-            kx_x += ki * x[i] * (x[i] - z2[i])
-    else:
-        k_z0 = kx_z0 = 0.0
-        k_1 = k_x = kx_1 = kx_x = 0.0
-        for i in range(n_x):
-            ki = tri[i, 1]
-            k_1 += ki
-            k_x += ki * x[i]
-            kx_1 += ki * x[i]
-            kx_x += ki * x[i] * x[i]
-    # 2 x 2 system in (v', psi'); a rigid mode keeps its value 0
-    a11, a12, b1 = av + k_1, k_x, rv - k_z0
-    a21, a22, b2 = kx_1, ap + kx_x, rp - kx_z0
-    if use_v and use_p:
-        det = a11 * a22 - a12 * a21
-        vn = (b1 * a22 - a12 * b2) / det
-        pn = (a11 * b2 - a21 * b1) / det
-    elif use_v:
-        vn, pn = b1 / a11, 0.0
-    elif use_p:
-        vn, pn = 0.0, b2 / a22
-    else:
-        vn, pn = 0.0, 0.0
-    if use_w:
-        for i in range(n_x):
-            w_next[i] = w_next[i] - vn * z1[i] - pn * tri[i, 7]
-    return vn, pn
+            b[a] -= cols[i, p_cols[a]] * cols[i, Z0]
+        for m in range(3):
+            for i in range(n_x):
+                s[a, m] -= cols[i, p_cols[a]] * cols[i, z_cols[m]]
+
+
+@njit(cache=True)
+def _tridiag_const(off, diag, rhs, scratch):
+    """Thomas algorithm in place (``rhs`` becomes the solution) for a tridiagonal system
+    with the constant off-diagonal ``off``."""
+    n = diag.shape[0]
+    scratch[0] = off / diag[0]
+    rhs[0] = rhs[0] / diag[0]
+    for i in range(1, n):
+        m = diag[i] - off * scratch[i - 1]
+        scratch[i] = off / m if i < n - 1 else 0.0
+        rhs[i] = (rhs[i] - off * rhs[i - 1]) / m
+    for i in range(n - 2, -1, -1):
+        rhs[i] -= scratch[i] * rhs[i + 1]
+
+
+@njit(cache=True)
+def _solve3(s, b):
+    """Solve the symmetric positive definite 3 x 3 system s z = b in place (b <- z)."""
+    for p in range(3):
+        for r in range(p + 1, 3):
+            f = s[r, p] / s[p, p]
+            for m in range(p, 3):
+                s[r, m] -= f * s[p, m]
+            b[r] -= f * b[p]
+    for p in range(2, -1, -1):
+        acc = b[p]
+        for m in range(p + 1, 3):
+            acc -= s[p, m] * b[m]
+        b[p] = acc / s[p, p]

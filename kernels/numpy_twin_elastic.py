@@ -1,7 +1,9 @@
 """Pure-NumPy twin of :func:`treadsim_kernels.elastic.advance_elastic` (same arguments).
 
 Vectorised over the bristles of a step; Python loops run over steps, carcass iterations
-and the tridiagonal sweeps. Used by the tests (the same numbers) and as a benchmark peer.
+and the tridiagonal sweeps. The same algorithm as the kernel (its module docstring):
+damped Newton with the stick tangent, and the consistent tangent of sliding bristles for
+the radial return. Used by the tests (the same numbers) and as a benchmark peer.
 """
 
 import math
@@ -33,6 +35,8 @@ from .layout import (
     E_STORED,
     E_U,
     E_V,
+    F_COULOMB,
+    F_STATIC_KINETIC,
     O_FX,
     O_FY,
     O_LOADED_AREA,
@@ -79,6 +83,32 @@ def _w_at(x, xj, w, dx, ratio):
     return w[i] + (s - i) * (w[i + 1] - w[i])
 
 
+def radial_return(params, friction):
+    """Twin of :func:`treadsim_kernels.elastic.is_radial_return`."""
+    law = int(friction[0])
+    return bool((law == F_COULOMB or law == F_STATIC_KINETIC) and params[P_KX] == params[P_KY]
+                and params[P_CX] == 0.0 and params[P_CY] == 0.0)
+
+
+def bristle_tangent(etx, ety, slide, stuck, q, inv_h, params, mu_slide, fast):
+    """Tangent G = d tau / d e_trial per bristle [N/m^3]: (G_xx, G_xy, G_yy).
+
+    Stuck: diag(K_x + C_x/h, K_y + C_y/h). Sliding under the radial return:
+    ``K r (I - n n^T)``, ``r = mu q / (K |e_t|)``, ``n = e_t / |e_t|``; else 0."""
+    kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
+    g_xx = np.where(stuck, kx + cx * inv_h, 0.0)
+    g_yy = np.where(stuck, ky + cy * inv_h, 0.0)
+    g_xy = np.zeros_like(g_xx)
+    if fast and slide.any():
+        e2 = etx[slide] ** 2 + ety[slide] ** 2
+        r = mu_slide * q[slide] / (ky * np.sqrt(e2))
+        a = r / e2
+        g_xx[slide] = ky * (r - a * etx[slide] ** 2)
+        g_xy[slide] = -ky * a * etx[slide] * ety[slide]
+        g_yy[slide] = ky * (r - a * ety[slide] ** 2)
+    return g_xx, g_xy, g_yy
+
+
 def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
                           row_half_length, params, friction, carcass, cstate, drive, work, colq,
                           rows, tri, out, eout):
@@ -86,6 +116,8 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
     n_y, n_x = ex.shape
     kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
     dxc, da = params[P_DX], params[P_DA]
+    fast = radial_return(params, friction)
+    mu_slide = (friction[1] if int(friction[0]) == F_COULOMB else friction[2]) if fast else 0.0
     cu, cv, cp = carcass[C_KX], carcass[C_KY], carcass[C_KPSI]
     du, dv, dp = carcass[C_DX], carcass[C_DY], carcass[C_DPSI]
     tension, found = carcass[C_TENSION], carcass[C_FOUNDATION]
@@ -103,11 +135,13 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
     xm = x[None, :] + 0.5 * h_frac * dxc
     x_next = np.append(x[1:], x[-1] + dxc)
     rows_i = np.arange(n_y)[:, None]
-    um, vm, pm, wm = cstate[S_U], cstate[S_V], cstate[S_PSI], cstate[S_W:].copy()
+    entry_arm = np.where(is_entry, x[None, :] - row_half_length[:, None], 0.0)  # x_i - a_j
+    c_best = c_best_before = cstate.copy()
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
         q = qz * drive[n, D_QSCALE]
         active = (q > 0.0) & in_row
+        interior = active & ~is_entry
         k = (cells + phase + n + 1) % n_x
         stored_x, stored_y = ex[rows_i, k[None, :]], ey[rows_i, k[None, :]]
         leaving = ~active | is_entry
@@ -118,31 +152,45 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
         h = h_frac * dt
         vsx = np.broadcast_to(c_x + spin * y[:, None], q.shape)
         vsy = c_y - spin * xm
-        u0, v0, p0 = cstate[S_U], cstate[S_V], cstate[S_PSI]
-        w0 = cstate[S_W:].copy()
-        def evaluate(u, v, psi, w):
+        c_old = cstate.copy()
+        u0, v0, p0, w0 = c_old[S_U], c_old[S_V], c_old[S_PSI], c_old[S_W:]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv_h = np.where(active, 1.0 / np.where(active, h, 1.0), 0.0)
+
+        def evaluate(c):
+            u, v, psi, w = c[S_U], c[S_V], c[S_PSI], c[S_W:]
             w_use = w if use_w else np.zeros(n_x)
-            w0_use = w0 if use_w else np.zeros(n_x)
-            d_now = v + psi * x + w_use
-            w0_next = np.append(w0_use[1:], 0.0)
-            d_prev = np.broadcast_to(v0 + p0 * x_next + w0_next, q.shape).copy()
+            w0_next = np.append(w0[1:], 0.0) if use_w else np.zeros(n_x)
+            ddy_col = (v + psi * x + w_use) - (v0 + p0 * x_next + w0_next)
+            ddy = np.broadcast_to(ddy_col, q.shape).copy()
             for j in range(n_y):
-                if entry[j] >= 0:
+                e = entry[j]
+                if 0 <= e < n_x:
                     a_j = row_half_length[j]
-                    d_prev[j, entry[j]] = v + psi * a_j + (_w_at(x, a_j, w, dxc, ratio)
-                                                           if use_w else 0.0)
-            ddy = np.where(active, d_now[None, :] - d_prev, 0.0)
-            ddx = np.where(active & ~is_entry, ((u - psi * y) - (u0 - p0 * y))[:, None], 0.0)
+                    ddy[j, e] = psi * (x[e] - a_j)
+                    if use_w:
+                        ddy[j, e] += w[e] - _w_at(x, a_j, w, dxc, ratio)
+            ddy = np.where(active, ddy, 0.0)
+            ddx = np.where(interior, ((u - psi * y) - (u0 - p0 * y))[:, None], 0.0)
             enx, eny, tx, ty, slide, power = update_bristles_numpy(
                 eox, eoy, was_sliding, vsx, vsy, ddx, ddy, h, q, active, params, friction)
             stuck = active & ~slide
-            tangent_y = np.where(stuck, (ky + cy * inv_h) * da, 0.0)
-            tangent_x = np.where(stuck, (kx + cx * inv_h) * da, 0.0)
+            g_xx, g_xy, g_yy = bristle_tangent(eox - vsx * h - ddx, eoy - vsy * h - ddy, slide,
+                                               stuck, q, inv_h, params, mu_slide, fast)
+            g_xx, g_xy = np.where(interior, g_xx, 0.0) * da, np.where(interior, g_xy, 0.0) * da
+            g_entry = np.where(is_entry & active, g_yy, 0.0) * da
+            g_yy = np.where(interior, g_yy, 0.0) * da
+            yy, xx = y[:, None], x[None, :]
+            hrr = dict(uu=np.sum(g_xx), uv=np.sum(g_xy), up=np.sum(-yy * g_xx + xx * g_xy),
+                       vv=np.sum(g_yy), vp=np.sum(-yy * g_xy + xx * g_yy),
+                       pp=np.sum(yy**2 * g_xx - 2.0 * xx * yy * g_xy + xx**2 * g_yy)
+                       + np.sum(g_entry * entry_arm**2))
             ev = dict(enx=enx, eny=eny, tx=tx, ty=ty, slide=slide, power=power, stuck=stuck,
                       ddx=ddx, ddy=ddy, fx=np.sum(tx) * da, fy=np.sum(ty) * da,
-                      mz=np.sum(x[None, :] * ty - y[:, None] * tx) * da,
-                      kxs=np.sum(tangent_x), kxyy=np.sum(tangent_x * (y**2)[:, None]),
-                      q_col=np.sum(ty * da, axis=0), k_col=np.sum(tangent_y, axis=0))
+                      mz=np.sum(x[None, :] * ty - y[:, None] * tx) * da, hrr=hrr,
+                      q_col=np.sum(ty * da, axis=0), gxy_col=np.sum(g_xy, axis=0),
+                      k_col=np.sum(g_yy, axis=0), p_col=x * np.sum(g_yy, axis=0)
+                      - np.sum(yy * g_xy, axis=0))
             r2 = 0.0
             if use_u:
                 r2 += ((cu + du / dt) * u - du / dt * u0 - ev["fx"]) ** 2
@@ -158,42 +206,34 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
             ev["r"] = math.sqrt(r2)
             return ev
 
-        def propose(u, v, psi, w, ev):
-            un = ((ev["fx"] + ev["kxs"] * u + du / dt * u0) / (cu + du / dt + ev["kxs"])
-                  if use_u else 0.0)
-            vn, pn, w_next = _lateral_update(x, ev["q_col"], ev["k_col"], w, w0, v, psi, v0,
-                                             p0, ev["fy"], ev["mz"], ev["kxyy"], cv, dv, cp,
-                                             dp, tension, found, ratio, dxc, dt, use_v, use_p,
-                                             use_w)
-            return un, vn, pn, w_next
+        def propose(c, ev):
+            return newton_proposal(c, c_old, ev, carcass, ratio, dxc, dt, use_w)
 
-        with np.errstate(divide="ignore", invalid="ignore"):
-            inv_h = np.where(active, 1.0 / np.where(active, h, 1.0), 0.0)
+        def change(c, c_next):
+            d = max(abs(c_next[S_U] - c[S_U]), abs(c_next[S_V] - c[S_V]),
+                    abs(c_next[S_PSI] - c[S_PSI]) * dxc * n_x)
+            return max(d, float(np.max(np.abs(c_next[S_W:] - c[S_W:])))) if use_w else d
+
         g = 1.0 if n > 0 else 0.0      # predictor, as the kernel
-        u, v, psi = u0 + g * (u0 - um), v0 + g * (v0 - vm), p0 + g * (p0 - pm)
-        w = w0 + g * (w0 - wm)
-        ev = evaluate(u, v, psi, w)
-        un, vn, pn, w_next = propose(u, v, psi, w, ev)
+        c = c_best + g * (c_best - c_best_before)
+        ev = evaluate(c)
+        c_next = propose(c, ev)
         lam, iters, last = 1.0, max_iter + 1, ev
         for it in range(max_iter):
-            change = max(abs(un - u), abs(vn - v), abs(pn - psi) * dxc * n_x)
-            if use_w:
-                change = max(change, float(np.max(np.abs(w_next - w))))
-            if change <= tol:
+            if change(c, c_next) <= tol:
                 iters = it + 1
                 break
-            ut, vt, pt = u + lam * (un - u), v + lam * (vn - v), psi + lam * (pn - psi)
-            w_try = w + lam * (w_next - w)
-            trial = evaluate(ut, vt, pt, w_try)
+            c_try = c + lam * (c_next - c)
+            trial = evaluate(c_try)
             last = trial
             if trial["r"] <= ev["r"] * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
-                u, v, psi, w, ev = ut, vt, pt, w_try, trial
-                un, vn, pn, w_next = propose(u, v, psi, w, ev)
+                c, ev = c_try, trial
+                c_next = propose(c, ev)
                 lam = min(1.0, 2.0 * lam)
             else:
                 lam *= 0.5
         if last is not ev:
-            ev = evaluate(u, v, psi, w)
+            ev = evaluate(c)
         enx, eny, tx, ty = ev["enx"], ev["eny"], ev["tx"], ev["ty"]
         slide, power, stuck = ev["slide"], ev["power"], ev["stuck"]
         ddx, ddy = ev["ddx"], ev["ddy"]
@@ -201,16 +241,17 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
         ex[rows_i, k[None, :]] = enx
         ey[rows_i, k[None, :]] = eny
         sliding[rows_i, k[None, :]] = slide.astype(np.uint8)
-        um, vm, pm, wm = u0, v0, p0, w0.copy()
-        cstate[S_U], cstate[S_V], cstate[S_PSI] = u, v, psi
-        cstate[S_W:] = w
+        c_best_before = c_best
+        c_best = c_next if iters <= max_iter else c
+        cstate[:] = c
         out[n, O_FX], out[n, O_FY], out[n, O_MZ] = fx, fy, mz
         out[n, O_STICK_AREA] = np.sum(stuck) * da
         out[n, O_LOADED_AREA] = np.sum(active) * da
         out[n, O_POWER] = np.sum(power) * da
         rate_x = np.where(active, (enx - eox) * inv_h, 0.0)
         rate_y = np.where(active, (eny - eoy) * inv_h, 0.0)
-        eout[n, E_U], eout[n, E_V], eout[n, E_PSI], eout[n, E_ITER] = u, v, psi, iters
+        eout[n, E_U], eout[n, E_V], eout[n, E_PSI] = c[S_U], c[S_V], c[S_PSI]
+        eout[n, E_ITER] = iters
         eout[n, E_INPUT_POWER] = -np.sum(np.where(active, tx * vsx + ty * vsy, 0.0)) * da
         eout[n, E_DAMPING_POWER] = np.sum(cx * rate_x**2 + cy * rate_y**2) * da
         eout[n, E_STORED] = np.sum(0.5 * (kx * enx**2 + ky * eny**2)) * da
@@ -218,42 +259,37 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
         eout[n, E_CARCASS_WORK] = np.sum(tx * ddx + ty * ddy) * da
 
 
-def _lateral_update(x, q_col, k_col, w, w0, v, psi, v0, p0, fy, mz, kxyy, cv, dv, cp, dp,
-                    tension, found, ratio, dxc, dt, use_v, use_p, use_w):
-    """Twin of the kernel's Newton update of (v, psi, w): returns (v', psi', w')."""
-    n_x = x.shape[0]
-    d = v + psi * x + (w if use_w else 0.0)
-    av = cv + dv / dt if use_v else 0.0
-    ap = cp + dp / dt + kxyy if use_p else 0.0
-    rv = fy + np.sum(k_col * d) + dv / dt * v0 if use_v else 0.0
-    rp = mz + np.sum(k_col * x * d) + kxyy * psi + dp / dt * p0 if use_p else 0.0
+def newton_proposal(c, c_old, ev, carcass, ratio, dxc, dt, use_w):
+    """Twin of the kernel's Newton proposal: ``(A + H) c' = F + H c + D c_old`` with w
+    eliminated by tridiagonal solves; a rigid mode stays 0. Returns c'."""
+    hrr = ev["hrr"]
+    s = np.array([[hrr["uu"], hrr["uv"], hrr["up"]],
+                  [hrr["uv"], hrr["vv"], hrr["vp"]],
+                  [hrr["up"], hrr["vp"], hrr["pp"]]])
+    damp = np.array([carcass[C_DX], carcass[C_DY], carcass[C_DPSI]]) / dt
+    stiff = np.array([carcass[C_KX], carcass[C_KY], carcass[C_KPSI]])
+    c_r, w = c[:S_W], c[S_W:]
+    b = np.array([ev["fx"], ev["fy"], ev["mz"]]) + s @ c_r + damp * c_old[:S_W]
+    s = s + np.diag(stiff + damp)
     if use_w:
-        s = tension / dxc
-        lower = np.full(n_x, -s)
-        upper = np.full(n_x, -s)
-        diag = 2.0 * s + found * dxc + k_col
-        diag[0] -= s * ratio
-        diag[-1] -= s * ratio
-        z0 = _thomas(lower, diag, upper, q_col + k_col * d)
-        z1 = _thomas(lower, diag, upper, k_col.copy())
-        z2 = _thomas(lower, diag, upper, k_col * x)
-        k_z0, k_1, k_x = np.sum(k_col * z0), np.sum(k_col * (1 - z1)), np.sum(k_col * (x - z2))
-        kx_z0 = np.sum(k_col * x * z0)
-        kx_1, kx_x = np.sum(k_col * x * (1 - z1)), np.sum(k_col * x * (x - z2))
-    else:
-        k_z0 = kx_z0 = 0.0
-        k_1, k_x = np.sum(k_col), np.sum(k_col * x)
-        kx_1, kx_x = k_x, np.sum(k_col * x * x)
-    a11, a12, b1 = av + k_1, k_x, rv - k_z0
-    a21, a22, b2 = kx_1, ap + kx_x, rp - kx_z0
-    if use_v and use_p:
-        det = a11 * a22 - a12 * a21
-        vn, pn = (b1 * a22 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
-    elif use_v:
-        vn, pn = b1 / a11, 0.0
-    elif use_p:
-        vn, pn = 0.0, b2 / a22
-    else:
-        vn, pn = 0.0, 0.0
-    w_next = z0 - vn * z1 - pn * z2 if use_w else w
-    return vn, pn, w_next
+        p = np.stack([ev["gxy_col"], ev["k_col"], ev["p_col"]], axis=1)      # (n_x, 3)
+        b = b + p.T @ w
+        st = carcass[C_TENSION] / dxc
+        n_x = w.shape[0]
+        off = np.full(n_x, -st)
+        diag = 2.0 * st + carcass[C_FOUNDATION] * dxc + ev["k_col"]
+        diag[0] -= st * ratio
+        diag[-1] -= st * ratio
+        z0 = _thomas(off, diag, off, ev["q_col"] + p @ c_r + ev["k_col"] * w)
+        z = np.stack([_thomas(off, diag, off, p[:, m].copy()) for m in range(3)], axis=1)
+        s = s - p.T @ z
+        b = b - p.T @ z0
+    for a in range(3):
+        if not stiff[a] > 0.0:
+            s[a, :] = 0.0
+            s[:, a] = 0.0
+            s[a, a] = 1.0
+            b[a] = 0.0
+    c_r_next = np.linalg.solve(s, b)
+    w_next = z0 - z @ c_r_next if use_w else w
+    return np.concatenate([c_r_next, w_next])

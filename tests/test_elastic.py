@@ -79,16 +79,20 @@ def test_no_instability_over_stiffness_decades(ratio):
     assert t.status == "success", t.message      # every carcass step converged
 
 
-@pytest.mark.parametrize("modes,law,ellipse", [("shift-yaw", "coulomb", False),
-                                               ("string", "exponential", True),
-                                               ("all", "exponential", False)])
-def test_elastic_kernel_equals_numpy_twin(modes, law, ellipse):
+@pytest.mark.parametrize("modes,law,ellipse,anisotropic", [
+    ("shift-yaw", "coulomb", False, True),
+    ("string", "exponential", True, True),
+    ("all", "exponential", False, True),
+    # the radial return (isotropic, no bristle damping) and its consistent tangent
+    ("shift-yaw", "coulomb", False, False),
+    ("all", "static-kinetic", True, False)])
+def test_elastic_kernel_equals_numpy_twin(modes, law, ellipse, anisotropic):
     from test_bristle import kernel_inputs
     from treadsim_kernels import advance_elastic
     from treadsim_kernels import layout as L
     from treadsim_kernels.numpy_twin_elastic import advance_elastic_numpy
 
-    inp = kernel_inputs(law, anisotropic=True, ellipse=ellipse)
+    inp = kernel_inputs(law, anisotropic=anisotropic, ellipse=ellipse)
     n_y, n_x = inp["shape"]
     car = np.zeros(L.N_CARCASS)
     if modes in ("shift-yaw", "all"):
@@ -121,3 +125,50 @@ def test_elastic_kernel_equals_numpy_twin(modes, law, ellipse):
     np.testing.assert_allclose(ex1, ex2, rtol=0, atol=1e-13)
     np.testing.assert_allclose(c1, c2, rtol=1e-8, atol=1e-15)
     np.testing.assert_array_equal(e1[:, L.E_ITER], e2[:, L.E_ITER])
+
+
+def test_sliding_tangent_equals_finite_differences():
+    """The consistent tangent of the radial return (coulomb, K_x = K_y, no damping) is the
+    derivative of the bristle stress with respect to its base displacement: central
+    differences of the contact law, d tau / d dd = -G; a stuck bristle gives G = K I."""
+    from test_bristle import kernel_inputs
+    from treadsim_kernels.numpy_twin import update_bristles_numpy
+    from treadsim_kernels.numpy_twin_elastic import bristle_tangent
+
+    inp = kernel_inputs("coulomb", anisotropic=False, ellipse=False)
+    params, friction = inp["params"], inp["friction"]
+    k, mu = params[1], friction[1]
+    rng = np.random.default_rng(7)
+    n = 200
+    q = rng.uniform(1e5, 7e5, n)
+    eox, eoy = rng.normal(0, 1.5 * mu * q / k), rng.normal(0, 1.5 * mu * q / k)
+    zero, h = np.zeros(n), np.full(n, 2e-5)
+    vsx, vsy = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+    active, was = np.ones(n, bool), rng.integers(0, 2, n).astype(bool)
+
+    def stress(ddx, ddy):
+        _, _, tx, ty, slide, _ = update_bristles_numpy(eox, eoy, was, vsx, vsy, ddx, ddy, h,
+                                                       q, active, params, friction)
+        return tx, ty, slide
+
+    _, _, slide = stress(zero, zero)
+    assert 20 < slide.sum() < n - 20                  # both branches
+    g_xx, g_xy, g_yy = bristle_tangent(eox - vsx * h, eoy - vsy * h, slide, ~slide, q,
+                                       1.0 / h, params, mu, True)
+    step = 1e-9 * mu * q / k
+    txp, typ, sp = stress(step, zero)
+    txm, tym, sm = stress(-step, zero)
+    same = (sp == slide) & (sm == slide)              # no stick/slip switch inside the step
+    np.testing.assert_allclose((-(txp - txm) / (2 * step))[same], g_xx[same], rtol=0,
+                               atol=1e-5 * k)
+    np.testing.assert_allclose((-(typ - tym) / (2 * step))[same], g_xy[same], rtol=0,
+                               atol=1e-5 * k)
+    txp, typ, sp = stress(zero, step)
+    txm, tym, sm = stress(zero, -step)
+    same = (sp == slide) & (sm == slide)
+    np.testing.assert_allclose((-(typ - tym) / (2 * step))[same], g_yy[same], rtol=0,
+                               atol=1e-5 * k)
+    np.testing.assert_allclose((-(txp - txm) / (2 * step))[same], g_xy[same], rtol=0,
+                               atol=1e-5 * k)
+    assert np.all(g_xx[~slide] == k) and np.all(g_yy[~slide] == k)
+    assert np.all(g_xy[~slide] == 0.0)
