@@ -387,6 +387,18 @@ def test_cli_check_prints_si(capsys):
     assert "tread.kb = 7.6e+06 N/m^2" in lines
 
 
+def test_cli_check_prints_the_estimated_carcass(capsys):
+    """Grosch-wheel estimate of compound A by hand: G = 7.6 MPa, W = 19 mm,
+    h = 41 - 17.5 = 23.5 mm, L = 2a + h = 30.9 mm: c_y = G W L / h,
+    c_psi = G (W L^3 + L W^3) / (12 h)."""
+    assert main(["check", str(SCENARIOS / "lat100_compound_A_elastic.toml")]) == 0
+    out = capsys.readouterr().out
+    g, w, h = 7.6e6, 0.019, 0.0235
+    length = 2 * 3.7e-3 + h
+    c_y, c_psi = g * w * length / h, g * (w * length**3 + length * w**3) / (12 * h)
+    assert f"c_y = {c_y:.6g} N/m" in out and f"c_psi = {c_psi:.6g} N*m/rad" in out
+
+
 def test_cli_plot_missing_file(tmp_path, capsys):
     missing = tmp_path / "missing.h5"
     assert main(["plot", str(missing)]) == 2

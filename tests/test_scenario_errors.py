@@ -142,6 +142,16 @@ CASES = [
     # relations between keys
     (sub('kind = "flat"', 'kind = "lat100"\ntrack_radius = "200 mm"'),
      "s.toml:21: machine track_radius (0.2 m) must be smaller than the disk radius (0.175 m)"),
+    (sub('kind = "flat"', 'kind = "lat100"\ntrack_radius = "5 mm"'),
+     "machine.track_radius (0.005 m) must exceed contact.half_width (0.009 m): the disk "
+     "centre would lie under the contact"),
+    (sub('kind = "flat"', 'kind = "lat100"\ntrack_radius = "170 mm"'),
+     "machine.track_radius + contact.half_width (0.179 m) exceeds the disk radius (0.175 m): "
+     "the contact would overhang the disk"),
+    (sub('solver = "closed-form"', 'solver = "bristle"', BASE)
+     + '[carcass]\nmodel = "elastic"\nestimate = "grosch-wheel"\nhub_radius = "50 mm"\n',
+     'carcass.hub_radius (0.05 m) must be smaller than wheel.radius (0.041 m) for '
+     'estimate = "grosch-wheel"'),
     (sub('law = "coulomb"\nmu = 1.2', 'law = "static-kinetic"\nmu_static = 0.8\nmu_kinetic = 1.2'),
      "s.toml:17: friction mu_kinetic (1.2) must not exceed mu_static (0.8)"),
     (sub('half_width = "9 mm"', 'half_width = "12 mm"'),
@@ -207,3 +217,32 @@ def test_cli_missing_file_and_refuses_overwrite(tmp_path, capsys):
     assert main(["run", str(good), "-o", str(out), "--no-plots"]) == 2
     assert "exists; use --overwrite" in capsys.readouterr().err
     assert out.read_bytes() == b"precious"
+
+
+def test_closed_stdout_is_not_a_traceback():
+    """`treadsim check ... | head -0`: the reader closes the pipe; exit 141, no traceback."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    scenario = Path(__file__).parents[1] / "scenarios" / "lat100_compound_A.toml"
+    proc = subprocess.Popen([sys.executable, "-m", "treadsim.cli", "check", str(scenario)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()                                   # the reader goes away at once
+    err = proc.stderr.read().decode()
+    assert proc.wait() == 141
+    assert "Traceback" not in err and "Exception ignored" not in err
+
+
+def test_internal_error_is_one_line(monkeypatch, capsys):
+    import treadsim.cli as cli
+
+    def broken(args):
+        raise ZeroDivisionError("float division by zero")
+
+    monkeypatch.setattr(cli, "_check", broken)
+    assert cli.main(["check", "x.toml"]) == 3
+    err = capsys.readouterr().err.strip()
+    assert err == ("treadsim: internal error (ZeroDivisionError: float division by zero); "
+                   "this is a bug in treadsim - rerun with -v for the traceback and report it")
+

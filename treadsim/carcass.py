@@ -26,12 +26,9 @@ import numpy as np
 from numpy.typing import NDArray
 from treadsim_kernels import layout as L
 
-from .scenario_schema import Scenario
+from .scenario_schema import GROSCH_HUB_RADIUS, Scenario
 
 __all__ = ["GROSCH_HUB_RADIUS", "grosch_wheel_estimate", "carcass_parameters"]
-
-GROSCH_HUB_RADIUS = 0.0175
-"""Hub radius of the Grosch wheel [m] (35 mm inner diameter, seed Sect. 2.1)."""
 
 TOLERANCE = 1e-12
 """Carcass iteration tolerance [m] (the bristle deflections are ~1e-4 m)."""

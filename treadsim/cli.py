@@ -1,13 +1,16 @@
 """The ``treadsim`` command: run, check and plot scenario files.
 
 Exit codes: 0 success, 1 numerical failure (or an interrupted run, whose completed
-points are saved), 2 bad input. User errors are one line on stderr, never a traceback.
+points are saved), 2 bad input, 3 an internal error (a bug: one line, the traceback with
+-v), 141 stdout closed by its reader (as after SIGPIPE; files already written are kept).
+User errors are one line on stderr, never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -15,7 +18,8 @@ from pathlib import Path
 from . import __version__
 from .errors import TreadsimError
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+EXIT_BROKEN_PIPE = 141
 
 logger = logging.getLogger("treadsim")
 
@@ -33,6 +37,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (FileExistsError, FileNotFoundError, IsADirectoryError) as err:
         print(f"treadsim: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        # the reader of stdout went away (e.g. `| head`): files are already written;
+        # silence the interpreter's own flush of stdout at exit
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
+    except Exception as err:  # noqa: BLE001 - one line, not a traceback, for the user
+        if args.verbose:
+            raise
+        print(f"treadsim: internal error ({type(err).__name__}: {err}); this is a bug in "
+              "treadsim - rerun with -v for the traceback and report it", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 def _parser() -> argparse.ArgumentParser:

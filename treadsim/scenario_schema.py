@@ -357,6 +357,10 @@ class Friction(_Model):
         return float(np.asarray(self.mu)[0])
 
 
+GROSCH_HUB_RADIUS = 0.0175
+"""Hub radius of the Grosch wheel [m] (35 mm inner diameter, seed Sect. 2.1)."""
+
+
 class Carcass(_Model):
     """Carcass compliance (``docs/physics.md`` Sect. 4). With ``model = "elastic"`` any
     subset of the modes may be given; the others stay rigid."""
@@ -553,10 +557,27 @@ class Scenario(_Model):
             raise ValueError(f"contact.half_width ({self.contact.half_width:.6g} m) is more than "
                              f"half the wheel width ({self.wheel.width:.6g} m)")
         if self.machine.kind == "lat100":
+            r, b = self.machine.track_radius, self.contact.half_width
+            if r <= b:  # type: ignore[operator]
+                raise ValueError(f"machine.track_radius ({r:.6g} m) must exceed "
+                                 f"contact.half_width ({b:.6g} m): the disk centre would lie "
+                                 "under the contact")
+            if r + b > self.machine.disk_radius_or_default:  # type: ignore[operator]
+                raise ValueError(f"machine.track_radius + contact.half_width ({r + b:.6g} m) "
+                                 "exceeds the disk radius "
+                                 f"({self.machine.disk_radius_or_default:.6g} m): the contact "
+                                 "would overhang the disk")
             for i, t in enumerate(self.test):
                 if t.path_curvature != 0.0:
                     raise ValueError(f"test[{i}].path_curvature applies to the flat machine; "
                                      "the LAT100's curvature follows from machine.track_radius")
+        if self.carcass.estimate == "grosch-wheel":
+            hub = (GROSCH_HUB_RADIUS if self.carcass.hub_radius is None
+                   else self.carcass.hub_radius)
+            if hub >= self.wheel.radius:
+                raise ValueError(f"carcass.hub_radius ({hub:.6g} m) must be smaller than "
+                                 f"wheel.radius ({self.wheel.radius:.6g} m) for "
+                                 'estimate = "grosch-wheel"')
         names = [t.name for t in self.test]
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:
