@@ -69,6 +69,9 @@ CASES = [
     # missing required keys
     (sub('radius = "41 mm"\n', ""), "s.toml:5: wheel.radius is required but missing"),
     (sub('load = "65 N"\n', ""), "s.toml:24: test[0].load is required but missing"),
+    (BASE[:BASE.index("[[test]]")], "no tests: at least one [[test]] table is required"),
+    (sub('law = "coulomb"\nmu = 1.2', 'law = "static-kinetic"\nmu_statc = 1.2\nmu_kinetic = 0.8'),
+     "s.toml:19: unknown key friction.mu_statc; did you mean 'mu_static'?"),
     # units and dimensions
     (sub('radius = "41 mm"', "radius = 41"),
      "s.toml:6: wheel.radius must be a length with a unit, e.g. '41 mm' "
@@ -118,8 +121,14 @@ CASES = [
      "s.toml:12: contact.pressure = 'hertz' cannot be honoured by solver 'closed-form' "
      "(it needs 'parabolic' or 'uniform'); use solver = \"bristle\""),
     (BASE + 'camber = "1 deg"\n',
-     "s.toml:29: test[0].camber = 'non-zero' cannot be honoured by solver 'closed-form' "
+     "s.toml:29: test[0].camber = 1 deg cannot be honoured by solver 'closed-form' "
      "(it has no camber model); use solver = \"bristle\""),
+    (sub('kb = "7.6 N/mm^2"', 'kb = "7.6 N/mm^2"\nloss_factor = 0.2\nloss_frequency = "10 Hz"'),
+     "s.toml:16: tread.loss_factor = 0.2 cannot be honoured by solver 'closed-form' "
+     "(it has no bristle damping); use solver = \"bristle\""),
+    (BASE + 'path_curvature = "0.02 /m"\n',
+     "s.toml:29: test[0].path_curvature = 0.02 1/m cannot be honoured by solver 'closed-form' "
+     "(it has no turn slip); use solver = \"bristle\""),
     (sub('solver = "closed-form"', 'solver = "fem"'),
      "s.toml:3: scenario.solver must be one of 'bristle', 'closed-form' (got 'fem')"),
     # half length forms

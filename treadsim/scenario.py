@@ -176,6 +176,9 @@ def _first_error(exc: ValidationError, text: str, source: str) -> ScenarioError:
             keys |= {"kind"} if table and table[0] in ("test", "machine") else set()
         return ScenarioError(f"unknown key {dotted(loc)}{did_you_mean(key, keys)}",
                              file=source, line=line)
+    if kind == "missing" and tuple(loc) == ("test",):
+        return ScenarioError("no tests: at least one [[test]] table is required",
+                             file=source, line=line)
     if kind == "missing":
         return ScenarioError("is required but missing", file=source, key=dotted(loc), line=line)
     if kind in ("value_error", "assertion_error"):

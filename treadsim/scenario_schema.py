@@ -313,6 +313,8 @@ class Friction(_Model):
         if law not in FRICTION_PARAMETERS:
             return data  # the Literal check reports it
         allowed = FRICTION_PARAMETERS[law]
+        if any(key not in cls.model_fields for key in data):
+            return data  # a misspelt key: the field check reports it (with did-you-mean)
         for key in data:
             if key != "law" and key in cls.model_fields and key not in allowed:
                 raise ValueError(f"{key} is not a parameter of law {law!r} "

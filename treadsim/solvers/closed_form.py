@@ -18,6 +18,7 @@ with ``V_r = V_x (1 + kappa)``; ``e(-a) = 0`` under parabolic pressure.
 from __future__ import annotations
 
 import logging
+import math
 
 import numpy as np
 
@@ -42,31 +43,39 @@ class ClosedForm(Method):
         self.quiet = quiet
 
     def check(self, scenario: Scenario) -> None:
-        def refuse(key: str, found: object, need: str) -> None:
-            raise ScenarioError(f"= {found!r} cannot be honoured by solver 'closed-form' "
+        def refuse(key: str, found: str, need: str) -> None:
+            """``found``: the offending value as it should be shown."""
+            raise ScenarioError(f"= {found} cannot be honoured by solver 'closed-form' "
                                 f"({need}); use solver = \"bristle\"", key=key)
 
         c = scenario.contact
         if c.pressure.kind not in ("parabolic", "uniform"):
-            refuse("contact.pressure", c.pressure.kind, "it needs 'parabolic' or 'uniform'")
+            refuse("contact.pressure", repr(c.pressure.kind), "it needs 'parabolic' or 'uniform'")
         if c.shape != "rectangle":
-            refuse("contact.shape", c.shape, "it models one row of a rectangle")
+            refuse("contact.shape", repr(c.shape), "it models one row of a rectangle")
         if scenario.friction.law != "coulomb":
-            refuse("friction.law", scenario.friction.law, "it needs a constant mu, 'coulomb'")
+            refuse("friction.law", repr(scenario.friction.law),
+                   "it needs a constant mu, 'coulomb'")
         if scenario.carcass.model != "rigid":
-            refuse("carcass.model", scenario.carcass.model, "it has a rigid carcass")
+            refuse("carcass.model", repr(scenario.carcass.model), "it has a rigid carcass")
         if scenario.tread.kx_over_ky != 1.0:
-            refuse("tread.kx_over_ky", scenario.tread.kx_over_ky, "it is isotropic")
-        if scenario.tread.damping_per_area(scenario.contact.half_width) > 0.0:
-            refuse("tread.loss_factor" if scenario.tread.loss_factor else "tread.damping",
-                   "given", "it has no bristle damping")
+            refuse("tread.kx_over_ky", f"{scenario.tread.kx_over_ky:.6g}", "it is isotropic")
+        damping = scenario.tread.damping_per_area(scenario.contact.half_width)
+        if damping > 0.0:
+            if scenario.tread.loss_factor:
+                refuse("tread.loss_factor", f"{scenario.tread.loss_factor:.6g}",
+                       "it has no bristle damping")
+            refuse("tread.damping", f"{damping:.6g} N*s/m^3", "it has no bristle damping")
         for i, test in enumerate(scenario.test):
             if test.path_curvature != 0.0:
-                refuse(f"test[{i}].path_curvature", "non-zero", "it has no turn slip")
+                refuse(f"test[{i}].path_curvature", f"{test.path_curvature:.6g} 1/m",
+                       "it has no turn slip")
             if isinstance(test, TransientTest):
-                refuse(f"test[{i}].kind", "transient", "it solves steady state only")
-            if any(g != 0.0 for g in test.camber):
-                refuse(f"test[{i}].camber", "non-zero", "it has no camber model")
+                refuse(f"test[{i}].kind", "'transient'", "it solves steady state only")
+            cambers = [g for g in test.camber if g != 0.0]
+            if cambers:
+                refuse(f"test[{i}].camber", f"{math.degrees(cambers[0]):.6g} deg",
+                       "it has no camber model")
         if scenario.machine.kind == "lat100" and not self.quiet:
             logger.warning("%s: solver 'closed-form' uses the slip at the contact centre on "
                            "the LAT100 and ignores the disk curvature",
