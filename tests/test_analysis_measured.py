@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from treadsim.analysis import read_curve, sidecar_path
+from treadsim.analysis.measured import machine_kind
 from treadsim.errors import ScenarioError
 
 META = 'compound = "A"\nload = "65 N"\nspeed = "3.7 km/h"\nmachine = "LAT100"\n'
@@ -51,9 +52,9 @@ def test_units_are_converted(tmp_path):
     assert curve.force == pytest.approx([-800.0, -400.0, 0.0, 410.0, 790.0], rel=1e-15)
     assert curve.fz == pytest.approx([4000, 4010, 3990, 4000, 4005])
     assert curve.load == 4000.0 and curve.moment is None
-    curve = read_curve(write(tmp_path, "slip_angle [rad], Fy [lbf]", [r.rsplit(",", 1)[0]
-                                                                       for r in ROWS]))
-    assert curve.slip == pytest.approx([0, 1, 2, 3, 4, 5])
+    rows = [f"0.{r.rsplit(',', 1)[0]}" for r in ROWS]          # 0.0, 0.1, .. 0.5 rad
+    curve = read_curve(write(tmp_path, "slip_angle [rad], Fy [lbf]", rows))
+    assert curve.slip == pytest.approx([0, 0.1, 0.2, 0.3, 0.4, 0.5])
     assert curve.force[1] == pytest.approx(3.6 * 4.4482216152605, rel=1e-12)
 
 
@@ -136,3 +137,49 @@ def test_missing_csv(tmp_path):
     (tmp_path / "nothing.toml").write_text(META)
     with pytest.raises(ScenarioError, match="file not found: .*nothing.csv"):
         read_curve(tmp_path / "nothing.csv")
+
+
+@pytest.mark.parametrize("header, rows, message", [
+    # degrees in a [rad] column: 1.6 rad = 91.67 deg is beyond any slip angle
+    ("slip_angle [rad], Fy [N]", ["0, 0", "0.5, 10", "1.0, 20", "1.5, 25", "1.6, 26"],
+     f"column 'slip_angle [rad]': expected |slip angle| < 90 deg, found "
+     f"{math.degrees(1.6):.6g} deg at data point 5 (degrees in a column labelled [rad]?"),
+    ("slip_angle [deg], Fy [N]", ["-90, 0", "0, 10", "1, 20", "2, 25", "3, 26"],
+     "column 'slip_angle [deg]': expected |slip angle| < 90 deg, found -90 deg at data "
+     "point 1\n"),
+    # a percentage in a [-] column: kappa = -30 (and -1, the locked wheel, is refused too)
+    ("slip_ratio [-], Fx [N]", ["-30, -4000", "-10, -3000", "0, 0", "10, 3000", "30, 4000"],
+     "column 'slip_ratio [-]': expected a slip ratio > -1 (-1 is a locked wheel), found "
+     "-30 at data point 1 (a percentage in a column labelled [-]? use [%])"),
+    ("slip_ratio [%], Fx [N]", ["-100, -4000", "-10, -3000", "0, 0", "10, 3000", "30, 4000"],
+     "found -1 at data point 1\n"),
+    ("slip_ratio [-], Fx [N]", ["0, 0", "1, 3000", "5, 3500", "10, 3600", "30, 4000"],
+     "expected a slip ratio <= 10, found 30 at data point 5"),
+])
+def test_unphysical_slip_is_refused_naming_file_and_column(tmp_path, header, rows, message):
+    with pytest.raises(ScenarioError) as err:
+        read_curve(write(tmp_path, header, rows))
+    text = str(err.value) + "\n"
+    assert text.startswith(f"{tmp_path / 'curve.csv'}: ")
+    assert message in text
+    assert text.count("\n") == 1
+
+
+def test_largest_physical_slips_are_accepted(tmp_path):
+    curve = read_curve(write(tmp_path, "slip_angle [deg], Fy [N]",
+                             ["-89.9, -1", "0, 0", "30, 1", "60, 2", "89.9, 3"]))
+    assert curve.slip[-1] == pytest.approx(math.radians(89.9), rel=1e-15)
+    curve = read_curve(write(tmp_path, "slip_ratio [-], Fx [N]",
+                             ["-0.999, -1", "0, 0", "1, 1", "5, 2", "10, 3"]))
+    assert (curve.slip[0], curve.slip[-1]) == (-0.999, 10.0)
+
+
+@pytest.mark.parametrize("text, kind", [
+    ("LAT100", "lat100"), ("lat100", "lat100"), ("LAT-100", "lat100"), ("lat_100", "lat100"),
+    ("Grosch wheel", "lat100"), ("tire", "flat"), ("Tyre", "flat"), ("flat", "flat"),
+    ("flat road", "flat"), ("Flat-Road", "flat"), ("MTS Flat-Trac", None), ("drum", None),
+])
+def test_machine_spellings_map_to_the_scenario_kind(tmp_path, text, kind):
+    assert machine_kind(text) == kind
+    curve = read_curve(write(tmp_path, F, ROWS, META.replace('"LAT100"', f'"{text}"')))
+    assert curve.machine == text and curve.machine_kind == kind

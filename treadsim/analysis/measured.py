@@ -29,10 +29,30 @@ Metadata come from a sidecar TOML file, ``<stem>.toml`` next to the CSV file (or
     compound = "A"
     load = "65 N"            # vertical load of the sweep, with a unit
     speed = "3.7 km/h"       # travel (LAT100: disk surface) speed, with a unit
-    machine = "LAT100"       # free text: the machine the curve was measured on
+    machine = "LAT100"       # the machine: "LAT100" (or "lat100", "Grosch wheel") or
+                             # "tire" (or "flat", "flat road"); other text is kept as is
     test = "alpha-sweep"     # optional: "alpha-sweep" or "kappa-sweep", must match the slip column
     notes = "..."            # optional free text
     [extra]                  # optional free-form table, kept as read (e.g. true parameters)
+
+The two spellings of the machine map to a scenario's ``[machine] kind``
+(:func:`machine_kind`, case and ``-``/``_``/space insensitive):
+
+=====================================  ==================
+sidecar ``machine``                    ``machine.kind``
+=====================================  ==================
+``LAT100``, ``lat100``, ``Grosch wheel``  ``"lat100"``
+``tire``, ``tyre``, ``flat``, ``flat road``  ``"flat"``
+=====================================  ==================
+
+:func:`~treadsim.analysis.fit.fit_scenario` refuses a curve whose machine maps to another
+kind than the scenario's; other text is accepted, and the fit warns that it could not
+check it.
+
+Slip values must be physical: ``|slip_angle| < 90 deg`` (a larger value is usually a
+column of degrees labelled ``[rad]``) and ``-1 < slip_ratio <= 10`` (``kappa = -1`` is a
+locked wheel whose theoretical slip is infinite; a larger ratio is usually a percentage
+labelled ``[-]``).
 
 Every mistake is reported as one :class:`~treadsim.errors.ScenarioError` line naming the
 file and the key or column. Values are SI inside: slip angle in rad, slip ratio as a
@@ -58,7 +78,8 @@ from .. import units as u
 from ..errors import ScenarioError, did_you_mean
 from ..tables import read_table
 
-__all__ = ["MeasuredCurve", "SlipKind", "read_curve", "sidecar_path", "MIN_POINTS"]
+__all__ = ["MeasuredCurve", "SlipKind", "read_curve", "sidecar_path", "machine_kind",
+           "MACHINE_SPELLINGS", "MIN_POINTS", "MAX_SLIP_RATIO"]
 
 log = logging.getLogger(__name__)
 
@@ -67,6 +88,14 @@ FloatArray = NDArray[np.float64]
 
 #: fewest points a curve may have (a stiffness fit needs 4 near zero, a Magic Formula 7)
 MIN_POINTS = 5
+
+#: largest slip ratio accepted [-] (a wheel turning 11 times faster than it travels)
+MAX_SLIP_RATIO = 10.0
+
+#: sidecar ``machine`` spellings (normalised: lower case, single spaces) -> ``machine.kind``
+MACHINE_SPELLINGS: Mapping[str, str] = MappingProxyType({
+    "lat100": "lat100", "lat 100": "lat100", "grosch wheel": "lat100",
+    "tire": "flat", "tyre": "flat", "flat": "flat", "flat road": "flat"})
 
 _FORCE_OF: dict[str, str] = {"slip_angle": "Fy", "slip_ratio": "Fx"}
 _TEST_OF: dict[str, str] = {"slip_angle": "alpha-sweep", "slip_ratio": "kappa-sweep"}
@@ -91,7 +120,8 @@ class MeasuredCurve:
         compound: compound name.
         load: vertical load of the sweep [N] (sidecar ``load``).
         speed: travel speed [m/s] (sidecar ``speed``).
-        machine: the machine, as written in the sidecar (e.g. ``"LAT100"``).
+        machine: the machine, as written in the sidecar (e.g. ``"LAT100"``); see
+            :attr:`machine_kind`.
         test: ``"alpha-sweep"`` or ``"kappa-sweep"``.
         source: the CSV file.
         sidecar: the metadata file.
@@ -119,8 +149,24 @@ class MeasuredCurve:
         """``"Fy"`` for a slip-angle sweep, ``"Fx"`` for a slip-ratio sweep."""
         return _FORCE_OF[self.slip_kind]
 
+    @property
+    def machine_kind(self) -> str | None:
+        """The scenario ``machine.kind`` of :attr:`machine` (``"lat100"`` or ``"flat"``),
+        or None for a spelling treadsim does not know (see :func:`machine_kind`)."""
+        return machine_kind(self.machine)
+
     def __len__(self) -> int:
         return int(self.slip.size)
+
+
+def machine_kind(machine: str) -> str | None:
+    """The scenario ``machine.kind`` of a sidecar's ``machine`` text, or None if unknown.
+
+    ``"LAT100"``, ``"lat100"``, ``"Grosch wheel"`` -> ``"lat100"``; ``"tire"``, ``"tyre"``,
+    ``"flat"``, ``"flat road"`` -> ``"flat"`` (case, ``-``, ``_`` and spaces do not matter).
+    """
+    key = " ".join(re.split(r"[\s_-]+", machine.strip().lower())).strip()
+    return MACHINE_SPELLINGS.get(key)
 
 
 def sidecar_path(csv_path: str | Path) -> Path:
@@ -193,6 +239,7 @@ def read_curve(path: str | Path, sidecar: str | Path | None = None) -> MeasuredC
                             f"{k + 2} ({slip[k]:.6g} then {slip[k + 1]:.6g} "
                             f"{'rad' if kind == 'slip_angle' else ''})".replace(" )", ")"),
                             file=str(path))
+    _check_slip_range(slip, kind, header[kind], path)
     order = np.argsort(slip)
     moment = data["Mz"][order] if "Mz" in data else None
     fz = data["Fz"][order] if "Fz" in data else None
@@ -209,6 +256,33 @@ def read_curve(path: str | Path, sidecar: str | Path | None = None) -> MeasuredC
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+def _check_slip_range(slip: FloatArray, kind: str, unit: str, path: Path) -> None:
+    """Refuse slip values no pure-slip sweep can have (see the module docstring).
+
+    ``slip`` is in SI (rad or -), in file order; ``unit`` is the column's unit as written.
+    """
+    col = f"{kind} [{unit}]" if unit else kind
+    if kind == "slip_angle":
+        k = int(np.argmax(np.abs(slip)))
+        if abs(slip[k]) >= 0.5 * np.pi:
+            hint = (" (degrees in a column labelled [rad]? check the unit in the header)"
+                    if unit.lower() in ("rad", "radian", "radians", "") else "")
+            raise ScenarioError(f"column {col!r}: expected |slip angle| < 90 deg, found "
+                                f"{np.degrees(slip[k]):.6g} deg at data point {k + 1}{hint}",
+                                file=str(path))
+        return
+    hint = "" if unit == "%" else f" (a percentage in a column labelled [{unit}]? use [%])"
+    lo, hi = int(np.argmin(slip)), int(np.argmax(slip))
+    if slip[lo] <= -1.0:
+        raise ScenarioError(f"column {col!r}: expected a slip ratio > -1 (-1 is a locked "
+                            f"wheel), found {slip[lo]:.6g} at data point {lo + 1}{hint}",
+                            file=str(path))
+    if slip[hi] > MAX_SLIP_RATIO:
+        raise ScenarioError(f"column {col!r}: expected a slip ratio <= {MAX_SLIP_RATIO:g}, "
+                            f"found {slip[hi]:.6g} at data point {hi + 1}{hint}",
+                            file=str(path))
 
 
 def _frozen(a: FloatArray) -> FloatArray:
