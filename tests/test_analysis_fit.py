@@ -255,12 +255,12 @@ slip_ratio = 0.0
 """
 
 
-def _write_curve(folder, alpha_deg, force, load="130 N", speed="5 km/h"):
+def _write_curve(folder, alpha_deg, force, load="130 N", speed="5 km/h", machine="flat"):
     lines = ["slip_angle [deg], Fy [N]"] + [f"{float(x)!r}, {float(f)!r}"
                                             for x, f in zip(alpha_deg, force, strict=True)]
     (folder / "c.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
     (folder / "c.toml").write_text(f'compound = "X"\nload = "{load}"\nspeed = "{speed}"\n'
-                                   'machine = "LAT100"\n', encoding="utf-8")
+                                   f'machine = "{machine}"\n', encoding="utf-8")
     return read_curve(folder / "c.csv")
 
 
@@ -361,8 +361,9 @@ def test_errors_name_the_problem(lat_a, tmp_path):
                                     'v_c = "0.5 m/s"')
     (tmp_path / "exp.toml").write_text(text.replace('solver = "closed-form"',
                                                     'solver = "bristle"'), encoding="utf-8")
+    flat = _write_curve(tmp_path, np.degrees(lat_a.slip), lat_a.force)
     with pytest.raises(TreadsimError, match="cannot be honoured by solver 'closed-form'"):
-        fit_scenario(tmp_path / "exp.toml", lat_a, "sweep", ["friction.mu_static"])
+        fit_scenario(tmp_path / "exp.toml", flat, "sweep", ["friction.mu_static"])
 
 
 def test_fit_figure_shows_data_model_and_residuals(lat_a, fit_kb_mu):
@@ -376,3 +377,47 @@ def test_fit_figure_shows_data_model_and_residuals(lat_a, fit_kb_mu):
     np.testing.assert_allclose(y, lat_a.force)
     np.testing.assert_allclose(top.lines[1].get_ydata(), fit.curves[0].model)
     np.testing.assert_allclose(bottom.lines[0].get_ydata(), lat_a.force - fit.curves[0].model)
+
+
+def test_curves_of_another_machine_or_slip_are_refused(tmp_path):
+    deg = np.arange(0.0, 31.0)
+    force = _brush(np.radians(deg), 7.6e6, 3.7e-3, 1.1, 130.0)
+    (tmp_path / "base.toml").write_text(BASE, encoding="utf-8")      # machine.kind "flat"
+    for spelling in ("LAT100", "lat100", "Grosch wheel"):
+        curve = _write_curve(tmp_path, deg, force, machine=spelling)
+        with pytest.raises(ScenarioError) as err:
+            fit_scenario(tmp_path / "base.toml", curve, "sweep", "friction.mu")
+        assert str(err.value) == (
+            f"{tmp_path / 'c.toml'}: machine = {spelling!r} (machine.kind 'lat100') but the "
+            f"scenario {tmp_path / 'base.toml'} has machine.kind 'flat': fit c.csv with a "
+            "'lat100' scenario")
+    # the other way round: tire data (machine = "tire", the flat road) on the LAT100
+    kappa = read_curve(DATA / "tire_A_kappa.csv")
+    with pytest.raises(ScenarioError, match=r"tire_A_kappa.toml: machine = 'tire' "
+                                            r"\(machine.kind 'flat'\) but the scenario "
+                                            r".*lat100_compound_A.toml has machine.kind "
+                                            r"'lat100'"):
+        fit_scenario(SCEN / "lat100_compound_A.toml", kappa, "alpha-sweep", "tread.kb")
+    # a slip-ratio curve and a test that sweeps the slip angle
+    with pytest.raises(ScenarioError, match=r"passenger_tire_flat.toml: test 'alpha-sweep' "
+                                            r"sweeps slip_angle but tire_A_kappa.csv is a "
+                                            r"slip_ratio curve"):
+        fit_scenario(SCEN / "passenger_tire_flat.toml", kappa, "alpha-sweep", "tread.kb")
+
+
+def test_an_unknown_machine_is_fitted_with_a_warning(tmp_path):
+    deg = np.arange(0.0, 31.0)
+    curve = _write_curve(tmp_path, deg, _brush(np.radians(deg), 7.6e6, 3.7e-3, 1.1, 130.0),
+                         machine="MTS Flat-Trac")
+    (tmp_path / "base.toml").write_text(BASE, encoding="utf-8")
+    fit = fit_scenario(tmp_path / "base.toml", curve, "sweep", "tread.kb,friction.mu")
+    assert fit.param("friction.mu").value == pytest.approx(1.1, rel=1e-7)
+    assert ("c.toml: machine 'MTS Flat-Trac' is not a known machine ('LAT100' or 'tire', "
+            "see treadsim.analysis.measured); not checked against the scenario's "
+            "machine.kind 'flat'") in fit.warnings
+
+
+def test_the_fitted_scenario_has_its_own_name(fit_kb_mu):
+    data = tomllib.loads(fit_kb_mu.scenario_text)
+    assert data["scenario"]["name"] == "lat100-compound-A-fitted"
+    assert fit_kb_mu.scenario().name == "lat100-compound-A-fitted"

@@ -52,11 +52,17 @@ its uncertainty from the covariance restricted to the determined directions (exa
 a combination the data determine). Fix one of the pair (for example a from a pressure
 film) to fit the other.
 
+Curves must come from the scenario's machine: a sidecar ``machine`` that maps to another
+``machine.kind`` (:func:`~treadsim.analysis.measured.machine_kind`: ``"tire"`` is
+``"flat"``, ``"LAT100"`` is ``"lat100"``) is refused, and so is a test that does not
+sweep the curve's slip.
+
 The fitted scenario (:attr:`FitResult.scenario_text`) is the base file with the fitted
-values written in (in the base file's units, 6 significant digits) and ``[scenario]
-solver`` set to the method of the fit; it runs as it is with ``treadsim run``. Comments
-of the base file are not kept (the file is rewritten from its data); a header comment
-records the fit.
+values written in (in the base file's units, 6 significant digits), ``[scenario] name``
+set to ``"<base name>-fitted"`` (so that its default output file differs from the base
+run's) and ``[scenario] solver`` set to the method of the fit; it runs as it is with
+``treadsim run``. Comments of the base file are not kept (the file is rewritten from its
+data); a header comment records the fit.
 """
 
 from __future__ import annotations
@@ -396,6 +402,7 @@ def _fit(scenario: Scenario | str | Path, curves: MeasuredCurve | Sequence[Measu
         raise ScenarioError(f"method must be one of {', '.join(METHODS)} (got {method!r})")
     sigmas = _sigmas(sigma, len(curves))
     tests = [test_name] if isinstance(test_name, str) else list(test_name)
+    unchecked = [w for w in (_check_machine(base, c) for c in curves) if w]
     matched = [_match_test(base, data, tests, c) for c in curves]
     n_points = sum(len(c) for c in curves)
     if n_points <= len(names):
@@ -475,7 +482,7 @@ def _fit(scenario: Scenario | str | Path, curves: MeasuredCurve | Sequence[Measu
     np.fill_diagonal(corr, [1.0 if math.isfinite(v) else np.nan for v in sd])
     sd_x = np.sqrt(np.diag(cov_x))
 
-    warnings: list[str] = []
+    warnings: list[str] = list(unchecked)
     degeneracies = tuple(_degeneracy(v, r, specs) for v, r in zip(degenerate, ratio_of,
                                                                   strict=True))
     warnings += [d.message for d in degeneracies]
@@ -640,6 +647,31 @@ def _base(scenario: Scenario | str | Path) -> tuple[Scenario, dict[str, Any]]:
     return base, data
 
 
+def _check_machine(base: Scenario, curve: MeasuredCurve) -> str:
+    """Refuse a curve measured on another machine than the scenario's ``machine.kind``.
+
+    Returns a warning when the sidecar's ``machine`` is a spelling treadsim does not know
+    (then it cannot be checked), else ``""``.
+
+    Raises:
+        ScenarioError: the sidecar's machine maps to another kind (e.g. ``"tire"`` data
+            and a ``kind = "lat100"`` scenario).
+    """
+    want = base.machine.kind
+    have = curve.machine_kind
+    if have is None:
+        return (f"{curve.sidecar.name}: machine {curve.machine!r} is not a known machine "
+                f"('LAT100' or 'tire', see treadsim.analysis.measured); not checked against "
+                f"the scenario's machine.kind {want!r}")
+    if have != want:
+        where = base.source_path or "the scenario"
+        raise ScenarioError(f"= {curve.machine!r} (machine.kind {have!r}) but the scenario "
+                            f"{where} has machine.kind {want!r}: fit {curve.source.name} "
+                            f"with a {have!r} scenario", file=str(curve.sidecar),
+                            key="machine")
+    return ""
+
+
 def _match_test(base: Scenario, data: dict[str, Any], names: list[str],
                 curve: MeasuredCurve) -> int:
     index = {t.name: i for i, t in enumerate(base.test)}
@@ -648,9 +680,14 @@ def _match_test(base: Scenario, data: dict[str, Any], names: list[str],
             known = ", ".join(repr(t.name) for t in base.test)
             raise ScenarioError(f"has no test {n!r} (tests: {known})",
                                 file=base.source_path or None)
-    if len(names) == 1:
-        return index[names[0]]
     kind = curve.slip_kind
+    if len(names) == 1:
+        swept = base.test[index[names[0]]].swept()
+        if kind not in swept:
+            raise ScenarioError(f"test {names[0]!r} sweeps {', '.join(swept) or 'nothing'} "
+                                f"but {curve.source.name} is a {kind} curve: name a test "
+                                f"that sweeps {kind}", file=base.source_path or None)
+        return index[names[0]]
     fits = [n for n in names if kind in base.test[index[n]].swept()]
     if len(fits) != 1:
         raise ScenarioError(f"{curve.source}: {len(fits)} of the tests {', '.join(names)} "
@@ -902,6 +939,9 @@ def _fitted_text(base: Scenario, data: dict[str, Any], specs: list[_Param], x: F
         _set(d, s.path, s.text(s.value(float(xi)), digits=6))
     base_solver = d.setdefault("scenario", {}).get("solver", "bristle")
     d["scenario"]["solver"] = method
+    # its own name, so `treadsim run` of the fitted file does not collide with the base
+    # run's default output <name>.h5
+    d["scenario"]["name"] = f"{base.scenario.name}-fitted"
     head = [f"# fitted by treadsim fit ({method}) from {base.source_path or 'a scenario'}",
             *(f"#   {p.name} = {p.text()}" for p in fitted),
             *(f"#   {q.text()}" for q in derived)]
