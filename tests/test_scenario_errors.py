@@ -172,6 +172,10 @@ CASES = [
      's.toml:29: test[0].program applies only to transient tests (kind = "transient")'),
     (sub('kb = "7.6 N/mm^2"', 'kb = "7.6 N/mm^2"\nloss_factor = 0.2\nloss_frequency = "6 rad/s"'),
      "s.toml:17: tread.loss_frequency must be a frequency with a unit, e.g. '1 Hz' (got '6 rad/s': an angular velocity; give the frequency f in Hz, omega = 2 pi f)"),
+    (sub('half_length = "3.7 mm"', 'half_length = { cornering_stiffness = "500 N" }'),
+     "s.toml:10: contact.half_length.cornering_stiffness must be a cornering stiffness with a "
+     "unit, e.g. '210 N/rad' (got '500 N', which has no angle unit: write it per rad or per "
+     "deg, they differ 57-fold)"),
     (sub('half_length = "3.7 mm"', "half_length = 3.7"),
      "s.toml:10: contact.half_length must be a length with a unit, e.g. '41 mm' (got the bare number 3.7)"),
 ]

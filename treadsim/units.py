@@ -62,6 +62,11 @@ DAMPING_PER_AREA = Dimension("a damping per unit area", "N*s/m^3", "2e6 N*s/m^3"
 CURVATURE = Dimension("a curvature", "1/m", "0.02 /m")
 
 
+PER_ANGLE = (ROTATIONAL_STIFFNESS, ROTATIONAL_DAMPING, CORNERING_STIFFNESS)
+"""Dimensions per angle: pint treats the radian as dimensionless, so their values must
+name the angle unit ("500 N/rad", "8.7 N/deg"); "500 N" is refused as ambiguous."""
+
+
 def to_si(value: object, dimension: Dimension) -> float:
     """Convert ``value`` (a string with a unit) to a float in ``dimension.si_unit``.
 
@@ -89,6 +94,9 @@ def to_si(value: object, dimension: Dimension) -> float:
     if dimension is FREQUENCY and _is_angular(quantity):
         raise ValueError(f"must be {expected} (got {value!r}: an angular velocity; give the "
                          "frequency f in Hz, omega = 2 pi f)")
+    if dimension in PER_ANGLE and not _is_angular(quantity):
+        raise ValueError(f"must be {expected} (got {value!r}, which has no angle unit: "
+                         "write it per rad or per deg, they differ 57-fold)")
     try:
         magnitude = float(quantity.to(target).magnitude)
     except pint.DimensionalityError:
