@@ -102,8 +102,78 @@ def test_trail_is_not_drawn_near_a_zero_of_fy():
 def test_slip_ratio_sweep_plots_fx():
     kappa = np.linspace(0.0, 0.5, 11)
     fig = plots.steady_figure(make_test("drive", 0.0, kappa, swept=("slip_ratio",)))
-    assert len(fig.axes) == 3 and "F_x" in fig.axes[0].get_ylabel()
+    # F_x and M_z; F_y = 0 everywhere, so t_p is undefined: no empty panel, a note instead
+    assert len(fig.axes) == 2 and "F_x" in fig.axes[0].get_ylabel()
+    assert "M_z" in fig.axes[1].get_ylabel() and "[-]" in fig.axes[1].get_xlabel()
+    assert any("t_p" in t.get_text() and "undefined" in t.get_text() for t in fig.axes[1].texts)
     np.testing.assert_array_equal(fig.axes[0].get_lines()[0].get_xdata(), kappa)
+
+
+def _notes(ax) -> str:
+    return " | ".join(t.get_text() for t in ax.texts)
+
+
+def test_rounding_noise_is_drawn_as_zero_in_a_transient():
+    """F_x of a pure slip-angle step is zero by construction; noise of 1e-15 N must show as a
+    flat zero on a span tied to the force scale, not as a chattering signal."""
+    dist = np.linspace(0.0, 0.02, 41)
+    step = make_test("step", np.radians(5.0) * (dist > 0.002), kind=Kind.TRANSIENT, swept=(),
+                     distance=dist)
+    assert np.all(step.fx == 0.0)                         # closed form: no F_x without kappa
+    noise = 6.2e-15 * np.sin(np.arange(dist.size) * 1.7)
+    step = dataclasses.replace(step, fx=noise)
+    force = max(FZ, np.max(np.abs(step.fy)))             # the largest force of the test [N]
+    assert force == FZ                                    # F_y(5 deg) < F_z here
+    fig = plots.transient_figure(step, length=A)
+    ax_x, ax_y, ax_m = fig.axes
+    np.testing.assert_array_equal(ax_x.get_lines()[0].get_ydata(), noise)   # data unchanged
+    assert ax_x.get_ylim() == pytest.approx((-1e-6 * FZ, 1e-6 * FZ))
+    assert "F_x" in _notes(ax_x) and "= 0" in _notes(ax_x) and "6.2e-15" in _notes(ax_x)
+    # real signals keep their automatic span and get no note
+    lo, hi = ax_y.get_ylim()
+    assert lo <= 0.0 and hi >= np.max(step.fy) and hi - lo < 2 * np.max(step.fy)
+    assert not ax_y.texts and not ax_m.texts
+    lo, hi = ax_m.get_ylim()
+    assert lo <= np.min(step.mz) and hi - lo < 2 * np.ptp(step.mz)
+    # exact zero: the same span, said to be exact
+    fig = plots.transient_figure(dataclasses.replace(step, fx=np.zeros(dist.size)), length=A)
+    assert fig.axes[0].get_ylim() == pytest.approx((-1e-6 * FZ, 1e-6 * FZ))
+    assert "exactly" in _notes(fig.axes[0])
+
+
+def test_rounding_noise_of_mz_is_drawn_as_zero_in_a_slip_ratio_sweep():
+    """Pure slip ratio: M_z = F_y = 0 by construction. M_z noise spans 1e-6 of F a; t_p is
+    undefined (also when F_y is noise itself) and its panel is left out."""
+    kappa = np.linspace(-0.5, 0.5, 21)
+    drive = make_test("drive", 0.0, kappa, swept=("slip_ratio",), method="grid")
+    assert np.all(drive.mz == 0.0) and np.all(drive.fy == 0.0)
+    force = max(FZ, np.max(np.abs(drive.fx)))
+    mz = 1.4e-14 * np.sign(kappa)
+    fy = 3e-14 * np.cos(kappa * 40.0)                     # noise: t_p = -M_z/F_y is garbage
+    drive = dataclasses.replace(drive, mz=mz, fy=fy, pneumatic_trail=-mz / fy)
+    fig = plots.steady_figure(drive, length=A)
+    assert len(fig.axes) == 2
+    ax_f, ax_m = fig.axes
+    np.testing.assert_array_equal(ax_m.get_lines()[0].get_ydata(), mz)
+    assert ax_m.get_ylim() == pytest.approx((-1e-6 * force * A, 1e-6 * force * A))
+    assert "M_z" in _notes(ax_m) and "t_p" in _notes(ax_m)
+    assert not ax_f.texts and ax_f.get_ylim()[1] >= np.max(drive.fx)
+    # the reference (exact zeros) is drawn on the same span
+    fig = plots.steady_figure(drive, reference=make_test("drive", 0.0, kappa,
+                                                         swept=("slip_ratio",)), length=A)
+    assert fig.axes[1].get_ylim() == pytest.approx((-1e-6 * force * A, 1e-6 * force * A))
+
+
+def test_overlay_leaves_out_an_undefined_trail_and_flattens_noise():
+    from treadsim.overlay import overlay_figure
+    kappa = np.linspace(-0.5, 0.5, 21)
+    a = make_test("drive", 0.0, kappa, swept=("slip_ratio",))
+    b = dataclasses.replace(a, mz=1e-14 * np.sign(kappa))
+    fig = overlay_figure("drive", [("one", a), ("two", b)])
+    assert [ax.get_ylabel() for ax in fig.axes] == ["$F_x$ [N]", "$M_z$ [N m]"]
+    floor = 1e-6 * max(FZ, np.max(np.abs(a.fx))) * plots.DEFAULT_LENGTH   # no fields, no a
+    assert fig.axes[1].get_ylim() == pytest.approx((-floor, floor))
+    assert "undefined" in _notes(fig.axes[1])
 
 
 def test_combined_slip_plots_both_forces():
@@ -130,6 +200,28 @@ def test_grid_gives_one_curve_per_first_input():
         np.testing.assert_allclose(ln.get_ydata(), cf.lateral_force(ALPHA, KB, A, MU, fz))
     legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert legend == labels
+
+
+def test_closed_form_label_names_the_lat100_simplification(monkeypatch, tmp_path):
+    """On the LAT100 the closed-form legend says it leaves out the disk curvature."""
+    figures = {}
+    monkeypatch.setattr(plots, "_save", lambda fig, path: figures.setdefault(path.name, fig)
+                        and path)
+    num, ref = make_test("sweep", ALPHA, method="grid"), make_test("sweep", ALPHA)
+    for kind, label in (("lat100", "closed form (contact-centre slip, no disk curvature)"),
+                        ("flat", "closed form")):
+        text = f'[scenario]\nname = "x"\n\n[machine]\nkind = "{kind}"\n'
+        assert plots.machine_kind(text) == kind
+        result = dataclasses.replace(make_result(num), scenario_text=text)
+        figures.clear()
+        plots.plot_result(result, tmp_path, {"sweep": ref})
+        for name in ("sweep_forces.png", "sweep_stationary.png"):
+            ax = figures[name].axes[0]
+            dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+            assert dashed[0].get_label() == label
+            assert label in [t.get_text() for t in ax.get_legend().get_texts()]
+        np.testing.assert_array_equal(dashed[0].get_ydata(), ref.stationary_fraction)
+    assert plots.machine_kind("") == "flat" and plots.machine_kind("not toml [") == "flat"
 
 
 def test_reference_overlay_is_dashed_black():
@@ -177,6 +269,57 @@ def test_patch_and_profile_figures():
     mesh = fig.axes[0].collections[0]
     np.testing.assert_allclose(np.asarray(mesh.get_array()).reshape(5, 30),
                                np.hypot(fields.ex[0], fields.ey[0]) * 1e3)
+
+
+def test_stick_hatch_covers_the_stick_cells_edge_to_edge():
+    """The hatch is drawn on the cell edges of the colour map: rows y = -4..4 mm in steps of
+    2 mm have edges -5..5 mm, and the stick run of each row ends at the leading edge +a."""
+    fields, _ = make_fields(ALPHA[[8]], n_x=30, n_y=5)
+    fig = plots.patch_figure(fields, index=0)
+    ax = fig.axes[0]
+    (hatch,) = [c for c in ax.collections if c.get_hatch() == "///"]
+    boxes = np.array([p.get_extents().extents for p in hatch.get_paths()])  # x0, y0, x1, y1
+    dx = 2 * A / 30 * 1e3                                  # cell length [mm]
+    first = int(np.argmax(fields.stick[0, 0]))             # first stick cell of each row
+    assert np.all(fields.stick[0, :, first:]) and not np.any(fields.stick[0, :, :first])
+    assert len(boxes) == 5                                 # one run per row
+    np.testing.assert_allclose(boxes[:, 0], -A * 1e3 + first * dx)
+    np.testing.assert_allclose(boxes[:, 2], A * 1e3)
+    np.testing.assert_allclose(np.sort(boxes[:, 1]), [-5.0, -3.0, -1.0, 1.0, 3.0])
+    np.testing.assert_allclose(np.sort(boxes[:, 3]), [-3.0, -1.0, 1.0, 3.0, 5.0])
+    mesh = ax.collections[0]                               # the colour map, same edges
+    corners = mesh.get_coordinates()
+    assert corners[..., 1].min() == pytest.approx(-5.0) == boxes[:, 1].min()
+    assert corners[..., 1].max() == pytest.approx(5.0) == boxes[:, 3].max()
+    assert corners[..., 0].max() == pytest.approx(A * 1e3) == boxes[:, 2].max()
+    # the outline is the stick/slip boundary: x = first stick cell's rear edge, all rows
+    outline = [c for c in ax.collections if c not in (mesh, hatch)][0]
+    segs = np.array(outline.get_segments())
+    np.testing.assert_allclose(segs[:, :, 0], -A * 1e3 + first * dx)
+    assert segs[:, :, 1].min() == pytest.approx(-5.0) and segs[:, :, 1].max() == pytest.approx(5.0)
+
+
+def test_single_row_patch_is_a_profile_of_the_deflection():
+    """The closed form has one row: the patch is drawn as |e| along x, stick shaded on
+    cell edges, no fake y axis and no colour bar."""
+    fields, limit = make_fields(ALPHA[[8]], n_x=30, n_y=1)
+    assert fields.y.shape == (1, 1)
+    fig = plots.patch_figure(fields, index=0, title="closed form")
+    assert len(fig.axes) == 1                              # no colour bar
+    ax = fig.axes[0]
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    e = lines["deflection $|e|$"]
+    np.testing.assert_allclose(e.get_xdata(), fields.x[0] * 1e3)
+    np.testing.assert_allclose(e.get_ydata(), np.hypot(fields.ex[0, 0], fields.ey[0, 0]) * 1e3)
+    np.testing.assert_allclose(lines[r"friction limit $\mu q_z/k$"].get_ydata(), limit * 1e3)
+    (span,) = [p for p in ax.patches if p.get_label() == "stick (adhesion)"]
+    first = int(np.argmax(fields.stick[0, 0]))
+    x0 = span.get_path().get_extents(span.get_transform()).x0
+    x0 = ax.transData.inverted().transform((x0, 0))[0]
+    assert x0 == pytest.approx(-A * 1e3 + first * 2 * A / 30 * 1e3)
+    assert ax.get_xlim() == pytest.approx((-A * 1e3, A * 1e3))
+    assert "deflection" in ax.get_ylabel() and "[mm]" in ax.get_ylabel()
+    assert "closed form" in ax.get_title() and "one row" in ax.get_title()
 
 
 def test_slip_speed_map(tmp_path):

@@ -15,8 +15,17 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
-from .plots import displayed_output, note_trail_gap
+from .plots import (
+    DPI,
+    apply_min_span,
+    displayed_output,
+    force_scale,
+    length_scale,
+    note_trail_gap,
+    zero_floor,
+)
 from .result import Result, TestResult
 
 __all__ = ["overlay_figure", "plot_overlays"]
@@ -29,10 +38,13 @@ _AXIS = {"slip_angle": ("slip angle [deg]", 180 / np.pi), "slip_ratio": ("slip r
 
 
 def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]]) -> Figure:
-    """One figure of test ``name`` from several results: ``tests`` is (label, test)."""
+    """One figure of test ``name`` from several results: ``tests`` is (label, test).
+
+    Each panel spans at least its zero floor (:func:`~treadsim.plots.zero_floor` of the
+    largest force of the tests), so a quantity that is zero to rounding is drawn flat,
+    with a note; a t_p panel with nothing to draw (F_y = 0 everywhere) is left out.
+    """
     first = tests[0][1]
-    fig = Figure(figsize=(7.5, 8.0), layout="constrained")
-    axes = fig.subplots(3, 1, sharex=True)
     if first.kind == "transient":
         xlabel, panels = "rolled distance [mm]", [("fy", "$F_y$ [N]", 1.0),
                                                   ("mz", "$M_z$ [N m]", 1.0),
@@ -44,23 +56,42 @@ def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]]) -> Figure
         force = "fx" if xname == "slip_ratio" else "fy"
         panels = [(force, f"$F_{force[1]}$ [N]", 1.0), ("mz", "$M_z$ [N m]", 1.0),
                   ("pneumatic_trail", "$t_p$ [mm]", 1e3)]
+    curves: list[tuple[str, NDArray[np.float64], list[NDArray[np.float64]]]] = []
     for label, test in tests:
         if test.kind == "transient":
             x = np.asarray(test.distance) * 1e3
         else:
             xname = test.swept[-1] if test.swept else "slip_angle"
             x = getattr(test, xname) * _AXIS[xname][1]
-        for ax, (attr, _, scale) in zip(axes, panels, strict=True):
+        ys = []
+        for attr, _, scale in panels:
             if getattr(test, attr) is None:          # a rigid carcass does not shift
                 values = np.zeros_like(x)
             else:
                 values = displayed_output(test, attr)
-            ax.plot(x, values * scale, label=label)
-    for ax, (attr, ylabel, _) in zip(axes, panels, strict=True):
+            ys.append(values * scale)
+        curves.append((label, x, ys))
+    empty = [k for k, (attr, _, _) in enumerate(panels)
+             if attr == "pneumatic_trail" and not any(np.isfinite(c[2][k]).any() for c in curves)]
+    keep = [k for k in range(len(panels)) if k not in empty]
+    fig = Figure(figsize=(7.5, 2.6 * len(keep) + 0.2), layout="constrained")
+    axes = fig.subplots(len(keep), 1, sharex=True, squeeze=False)[:, 0]
+    force_size = force_scale(*(t for _, t in tests))
+    length = max(length_scale(t) for _, t in tests)
+    for ax, k in zip(axes, keep, strict=True):
+        attr, ylabel, scale = panels[k]
+        for label, x, ys in curves:
+            ax.plot(x, ys[k], label=label)
         ax.set_ylabel(ylabel)
         if attr == "pneumatic_trail":
             note_trail_gap(ax, *(test for _, test in tests))
+        apply_min_span(ax, attr, [ys[k] for _, _, ys in curves],
+                       zero_floor(attr, force_size, length) * scale)
         ax.grid(True, alpha=0.4)
+    if empty:
+        axes[-1].text(0.99, 0.04, r"$F_y$ = 0 at every point: $t_p = -M_z/F_y$ undefined, "
+                      "not drawn", transform=axes[-1].transAxes, ha="right", va="bottom",
+                      fontsize="small", color="0.35")
     axes[0].legend(fontsize="small")
     axes[-1].set_xlabel(xlabel)
     fig.suptitle(f"{name}: " + " vs ".join(label for label, _ in tests))
@@ -85,6 +116,7 @@ def plot_overlays(results: Sequence[Result], out_dir: Path | str) -> list[Path]:
         fig = overlay_figure(name, tests)
         path = out / f"overlay_{name}.png"
         FigureCanvasAgg(fig)
-        fig.savefig(path, dpi=150)
+        fig.savefig(path, dpi=DPI)
+        logger.info("wrote %s", path)
         paths.append(path)
     return paths

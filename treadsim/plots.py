@@ -14,13 +14,16 @@ from __future__ import annotations
 
 import logging
 import re
+import tomllib
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
-from matplotlib.patches import Patch
+from matplotlib.patches import Patch, Rectangle
 from numpy.typing import ArrayLike, NDArray
 
 from treadsim.closed_form import theoretical_slip
@@ -33,6 +36,7 @@ __all__ = [
     "stationary_figure",
     "transient_figure",
     "patch_figure",
+    "row_patch_figure",
     "profile_figure",
     "slip_speed_figure",
 ]
@@ -63,8 +67,27 @@ TRAIL_MIN_SHARE = 0.05
 """t_p = -M_z/F_y is drawn only where |F_y| >= this share of the test's peak |F_y| [-]:
 near a zero of F_y the ratio is dominated by rounding and by the M_z offset (e.g. the
 LAT100 disk spin's M_z at zero slip angle) and would swamp the axis."""
+ZERO_SHARE = 1e-6
+"""Values below this share of the test's physical scale are zero to rounding [-]: every
+panel spans at least +- this share of its scale (:func:`zero_floor`), so rounding noise
+(e.g. F_x ~ 1e-15 N of a pure side slip) is drawn as the flat zero it is, not as a signal;
+t_p is not drawn where |F_y| is below it."""
+DEFAULT_LENGTH = 0.01
+"""Length scale [m] of a test whose contact half-length is unknown (no fields, none
+given): between a Grosch wheel's 3.7 mm and a passenger tire's 70 mm; it only sets the
+zero floor of moments and lengths, so it need be right within orders of magnitude."""
+CLOSED_FORM_LABEL = "closed form"
+LAT100_CLOSED_FORM_LABEL = "closed form (contact-centre slip, no disk curvature)"
+"""Legend of the closed-form overlay on the LAT100: it uses the slip at the contact centre
+and leaves out the disk curvature (which gives e.g. M_z != 0 at zero slip angle), so a gap
+to the bristle result there is physics, not a solver error."""
 _DOMINANCE = 0.1  # the other force is drawn too when its peak exceeds this share [-]
 _REF = {"color": "k", "linestyle": "--", "linewidth": 1.2}
+# output name -> (symbol, display unit) for the "= 0 to rounding" note
+_SYMBOLS: dict[str, tuple[str, str]] = {
+    "fx": ("$F_x$", "N"), "fy": ("$F_y$", "N"), "mz": ("$M_z$", "N m"),
+    "pneumatic_trail": ("$t_p$", "mm"), "carcass_v": ("$v$", "mm"),
+}
 
 
 # --------------------------------------------------------------------------- helpers
@@ -72,13 +95,88 @@ _REF = {"color": "k", "linestyle": "--", "linewidth": 1.2}
 
 def displayed_output(test: TestResult, name: str) -> NDArray[np.float64]:
     """``test.<name>`` for drawing: the pneumatic trail is NaN (a gap) where |F_y| is
-    below :data:`TRAIL_MIN_SHARE` of its peak; other outputs unchanged."""
+    below :data:`TRAIL_MIN_SHARE` of its peak or is zero to rounding (below
+    :data:`ZERO_SHARE` of :func:`force_scale`); other outputs unchanged."""
     values = np.asarray(getattr(test, name), dtype=float)
     if name != "pneumatic_trail":
         return values
     fy = np.abs(np.asarray(test.fy, dtype=float))
     peak = float(np.nanmax(fy)) if fy.size else 0.0
-    return np.where(fy >= TRAIL_MIN_SHARE * peak, values, np.nan)
+    threshold = max(TRAIL_MIN_SHARE * peak, zero_floor("fy", force_scale(test), 0.0))
+    return np.where(fy >= threshold, values, np.nan)
+
+
+def force_scale(*tests: TestResult | None) -> float:
+    """Physical force scale [N] of ``tests``: the largest |F_x|, |F_y| or F_z of any point
+    (about mu F_z); ``None`` entries are skipped."""
+    return max((_peak(getattr(t, k)) for t in tests if t is not None
+                for k in ("fx", "fy", "fz")), default=0.0)
+
+
+def length_scale(test: TestResult, length: float | None = None) -> float:
+    """Length scale [m] of ``test``: ``length`` (the contact half-length a) when given,
+    else the half-length of its contact fields, else :data:`DEFAULT_LENGTH`."""
+    if length is not None and length > 0:
+        return float(length)
+    f = test.fields
+    if f is not None and np.size(f.x):
+        x = np.asarray(f.x, dtype=np.float64)
+        if x.shape[-1] > 1:
+            cell = float(np.max(np.ptp(x, axis=-1))) / (x.shape[-1] - 1)
+            return float(np.max(np.abs(x))) + cell / 2
+    return DEFAULT_LENGTH
+
+
+def zero_floor(name: str, force: float, length: float) -> float:
+    """Below this magnitude [SI] output ``name`` is zero to rounding: :data:`ZERO_SHARE`
+    of ``force`` [N] for forces, of ``force * length`` [N m] for M_z, of ``length`` [m]
+    for the pneumatic trail and the carcass shift."""
+    if name in ("fx", "fy"):
+        return ZERO_SHARE * force
+    if name == "mz":
+        return ZERO_SHARE * force * length
+    return ZERO_SHARE * length
+
+
+def apply_min_span(ax: Axes, name: str, values: Sequence[ArrayLike], floor: float) -> None:
+    """Give ``ax`` a y span of at least ``floor`` [display units] either side of its data.
+
+    ``values`` are the arrays drawn on ``ax`` (display units, NaN ignored). When all of
+    them are within ``floor`` of zero the axis spans +-``floor`` with the flat zero line
+    in the middle and a note says so; when they vary by less than ``floor`` about a
+    non-zero level the axis spans ``floor`` either side of it. Otherwise nothing changes.
+    """
+    flat = [np.asarray(v, dtype=np.float64).ravel() for v in values]
+    data = np.concatenate(flat) if flat else np.empty(0)
+    data = data[np.isfinite(data)]
+    if data.size == 0 or not floor > 0:
+        return
+    lo, hi = float(data.min()), float(data.max())
+    peak = max(abs(lo), abs(hi))
+    if peak < floor:
+        ax.set_ylim(-floor, floor)
+        symbol, unit = _SYMBOLS.get(name, (name, ""))
+        size = "exactly" if peak == 0 else rf"to rounding, |{symbol}| $\leq$ {peak:.2g} {unit}"
+        ax.text(0.01, 0.96, f"{symbol} = 0 ({size})", transform=ax.transAxes, ha="left",
+                va="top", fontsize="small", color="0.35")
+    elif hi - lo < floor:
+        mid = (lo + hi) / 2
+        ax.set_ylim(mid - floor, mid + floor)
+
+
+def closed_form_label(machine_kind: str) -> str:
+    """Legend of the closed-form overlay on ``machine_kind`` ("flat" or "lat100")."""
+    return LAT100_CLOSED_FORM_LABEL if machine_kind == "lat100" else CLOSED_FORM_LABEL
+
+
+def machine_kind(scenario_text: str) -> str:
+    """``machine.kind`` of a result's scenario text ("flat" when absent or unreadable)."""
+    try:
+        machine = tomllib.loads(scenario_text).get("machine", {})
+    except tomllib.TOMLDecodeError:
+        return "flat"
+    kind = machine.get("kind", "flat") if isinstance(machine, dict) else "flat"
+    return kind if isinstance(kind, str) else "flat"
 
 
 def note_trail_gap(ax: Axes, *tests: TestResult) -> None:
@@ -201,39 +299,57 @@ def _slip_magnitude(test: TestResult) -> NDArray[np.float64]:
 
 
 def steady_figure(test: TestResult, scenario_name: str = "",
-                  reference: TestResult | None = None) -> Figure:
+                  reference: TestResult | None = None,
+                  reference_label: str = CLOSED_FORM_LABEL,
+                  length: float | None = None) -> Figure:
     """Force(s) [N], M_z [N m] and pneumatic trail [mm] of a steady test, stacked.
 
     The x axis is the last swept input (in display units); a two-input grid gives one
     curve per value of the first input. The force is F_y against slip or camber angle and
     F_x against slip ratio; the other force gets its own panel when its peak exceeds 10 %
-    of the first (combined slip). ``reference`` (same points) is drawn dashed black.
+    of the first (combined slip). ``reference`` (same points) is drawn dashed black and
+    labelled ``reference_label``. Each panel spans at least its zero floor
+    (:func:`zero_floor` of :func:`force_scale` and :func:`length_scale` with ``length``,
+    the contact half-length [m]), so rounding noise shows as zero; the t_p panel is left
+    out, with a note, when F_y = 0 at every point.
     """
     swept = _swept(test)
     xname = swept[-1]
     factor, unit, xlabel, _ = _DISPLAY[xname]
-    names = _force_names(test, xname) + ["mz", "pneumatic_trail"]
+    reference = _matching(reference, test)
+    force, size = force_scale(test, reference), length_scale(test, length)
+    names = _force_names(test, xname) + ["mz"]
+    trail_defined = any(np.isfinite(displayed_output(t, "pneumatic_trail")).any()
+                        for t in (test, reference) if t is not None)
+    if trail_defined:
+        names.append("pneumatic_trail")
     fig = Figure(figsize=(7.0, 2.3 * len(names) + 0.7), layout="constrained")
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
     groups = _groups(test, swept)
-    reference = _matching(reference, test)
     ref_groups = _groups(reference, swept) if reference is not None else []
     bad = ~np.asarray(test.converged, dtype=bool)
     for ax, name in zip(axes, names, strict=True):
         scale, ylabel = _OUTPUTS[name]
         x, y = getattr(test, xname) * factor, displayed_output(test, name) * scale
+        drawn = [y]
         for i, (label, idx) in enumerate(groups):
             ax.plot(x[idx], y[idx], "-o", ms=3, color=f"C{i % 10}", label=label or test.method)
         for j, (_, idx) in enumerate(ref_groups):
-            ax.plot(getattr(reference, xname)[idx] * factor,
-                    displayed_output(reference, name)[idx] * scale,
-                    label="_nolegend_" if j else "closed form", **_REF)
+            ry = displayed_output(reference, name)[idx] * scale
+            drawn.append(ry)
+            ax.plot(getattr(reference, xname)[idx] * factor, ry,
+                    label="_nolegend_" if j else reference_label, **_REF)
         if name == "pneumatic_trail":
             note_trail_gap(ax, test)
         if bad.any():
             ax.plot(x[bad], y[bad], "rx", ms=7, label="not converged")
+        apply_min_span(ax, name, drawn, zero_floor(name, force, size) * scale)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.4)
+    if not trail_defined:
+        axes[-1].text(0.99, 0.04, r"$F_y$ = 0 at every point: $t_p = -M_z/F_y$ undefined, "
+                      "not drawn", transform=axes[-1].transAxes, ha="right", va="bottom",
+                      fontsize="small", color="0.35")
     _legend(axes[0])
     axes[-1].set_xlabel(f"{xlabel} [{unit}]")
     fig.suptitle(_title(scenario_name, test))
@@ -241,11 +357,13 @@ def steady_figure(test: TestResult, scenario_name: str = "",
 
 
 def stationary_figure(test: TestResult, scenario_name: str = "",
-                      reference: TestResult | None = None) -> Figure:
+                      reference: TestResult | None = None,
+                      reference_label: str = CLOSED_FORM_LABEL) -> Figure:
     """Stationary (adhesion) and sliding shares against theoretical slip |sigma| (Figs. 19, 23).
 
     ``|sigma| = |(kappa, tan alpha)| / (1 + kappa)`` [-]. When it does not vary (a camber
-    or speed sweep) the swept input is used as x axis instead.
+    or speed sweep) the swept input is used as x axis instead. ``reference`` is drawn
+    dashed black, labelled ``reference_label``.
     """
     swept = _swept(test)
     s, xlabel = _slip_magnitude(test), r"theoretical slip $|\sigma|$ [-]"
@@ -271,7 +389,8 @@ def stationary_figure(test: TestResult, scenario_name: str = "",
     if reference is not None and rs is not None:
         rlam = np.asarray(reference.stationary_fraction, dtype=np.float64)
         for j, (_, idx) in enumerate(_groups(reference, swept, np.nan_to_num(rs, nan=np.inf))):
-            ax.plot(rs[idx], rlam[idx], label="_nolegend_" if j else "closed form", **_REF)
+            ax.plot(rs[idx], rlam[idx], label="_nolegend_" if j else reference_label,
+                    **_REF)
             ax.plot(rs[idx], 1.0 - rlam[idx], label="_nolegend_", **_REF)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("share of the loaded area [-]")
@@ -283,19 +402,29 @@ def stationary_figure(test: TestResult, scenario_name: str = "",
 
 
 def transient_figure(test: TestResult, scenario_name: str = "",
-                     reference: TestResult | None = None) -> Figure:
-    """F_x, F_y [N] and M_z [N m] of a transient test against rolled distance [mm]."""
+                     reference: TestResult | None = None,
+                     reference_label: str = CLOSED_FORM_LABEL,
+                     length: float | None = None) -> Figure:
+    """F_x, F_y [N] and M_z [N m] of a transient test against rolled distance [mm].
+
+    Each panel spans at least its zero floor (see :func:`steady_figure`), so a force that
+    is zero to rounding (F_x of a pure slip-angle step) is drawn flat, with a note.
+    """
     if test.distance is None:
         raise ValueError(f"test {test.name!r} has no rolled distance")
     x = np.asarray(test.distance) * 1e3
     reference = _matching(reference, test)
+    force, size = force_scale(test, reference), length_scale(test, length)
     fig = Figure(figsize=(7.0, 7.6), layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
     for ax, name in zip(axes, ("fx", "fy", "mz"), strict=True):
         scale, ylabel = _OUTPUTS[name]
-        ax.plot(x, getattr(test, name) * scale, "-", color="C0", label=test.method)
+        drawn = [getattr(test, name) * scale]
+        ax.plot(x, drawn[0], "-", color="C0", label=test.method)
         if reference is not None:
-            ax.plot(x, getattr(reference, name) * scale, label="closed form", **_REF)
+            drawn.append(getattr(reference, name) * scale)
+            ax.plot(x, drawn[-1], label=reference_label, **_REF)
+        apply_min_span(ax, name, drawn, zero_floor(name, force, size) * scale)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.4)
     _legend(axes[0])
@@ -304,13 +433,42 @@ def transient_figure(test: TestResult, scenario_name: str = "",
     return fig
 
 
+def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """``(start, stop)`` index pairs of the runs of True in the 1-D ``mask``."""
+    steps = np.diff(np.concatenate([[0], np.asarray(mask, dtype=np.int8), [0]]))
+    return list(zip(np.flatnonzero(steps == 1).tolist(), np.flatnonzero(steps == -1).tolist(),
+                    strict=True))
+
+
+def stick_cells(xe: NDArray[np.float64], ye: NDArray[np.float64],
+                stick: NDArray[np.bool_]) -> tuple[PatchCollection, LineCollection]:
+    """Hatching and outline of the stick cells of a map with cell edges ``xe``, ``ye``.
+
+    ``stick`` is (n_y, n_x). The hatching is one rectangle per run of stick cells along a
+    row, from cell edge to cell edge (the edges of the colour map, so it reaches the
+    patch boundary); the outline is the cell edges between stick and other cells.
+    """
+    rects = [Rectangle((xe[i0], ye[j]), xe[i1] - xe[i0], ye[j + 1] - ye[j])
+             for j in range(stick.shape[0]) for i0, i1 in _runs(stick[j])]
+    hatch = PatchCollection(rects, facecolor="none", edgecolor="white", hatch="///",
+                            linewidth=0.0, label="stick (adhesion)")
+    jj, ii = np.nonzero(stick[:, 1:] != stick[:, :-1])         # between columns i, i + 1
+    segments = [((xe[i + 1], ye[j]), (xe[i + 1], ye[j + 1])) for j, i in zip(jj, ii, strict=True)]
+    jj, ii = np.nonzero(stick[1:, :] != stick[:-1, :])         # between rows j, j + 1
+    segments += [((xe[i], ye[j + 1]), (xe[i + 1], ye[j + 1])) for j, i in zip(jj, ii, strict=True)]
+    return hatch, LineCollection(segments, colors="white", linewidths=1.0)
+
+
 def patch_figure(fields: ContactFields, index: int = -1, title: str = "") -> Figure:
     """Map of the deflection magnitude sqrt(ex^2 + ey^2) [mm] of point ``index``.
 
     x [mm] horizontal with the leading edge (+a) on the right, y [mm] vertical; cells
-    without pressure are blank, stick cells hatched and outlined in white (dotted for
-    a single row or column).
+    without pressure are blank, stick cells hatched and outlined in white, cell by cell
+    on the edges of the colour map. A single row (the closed form, uniform across the
+    width) gives :func:`row_patch_figure` instead.
     """
+    if np.asarray(fields.y[index]).size == 1:
+        return row_patch_figure(fields, index, title)
     x, y = np.asarray(fields.x[index]) * 1e3, np.asarray(fields.y[index]) * 1e3
     mag = np.hypot(fields.ex[index], fields.ey[index]) * 1e3
     contact = np.asarray(fields.qz[index]) > 0
@@ -320,31 +478,51 @@ def patch_figure(fields: ContactFields, index: int = -1, title: str = "") -> Fig
     xe, ye = _edges(x, width), _edges(y, width)
     fig = _map_figure(xe, ye)
     ax = fig.subplots()
-    mesh = ax.pcolormesh(xe, ye, data, cmap="viridis",
-                         shading="flat")
+    mesh = ax.pcolormesh(xe, ye, data, cmap="viridis", shading="flat")
     fig.colorbar(mesh, ax=ax, label="deflection $|e|$ [mm]")
-    handles = []
     if stick.any():
-        if x.size > 1 and y.size > 1:
-            filled = ax.contourf(x, y, stick.astype(float), levels=[0.5, 1.5], colors="none",
-                                 hatches=["///"])
-            filled.set_edgecolor("white")
-            filled.set_linewidth(0.0)
-            if not stick.all():
-                ax.contour(x, y, stick.astype(float), levels=[0.5], colors="white",
-                           linewidths=1.0)
-        else:
-            yy, xx = np.nonzero(stick)
-            handles.append(ax.scatter(x[xx], y[yy], s=12, c="white", edgecolors="k",
-                                      linewidths=0.4, label="stick (adhesion)"))
-        if not handles:
-            handles.append(Patch(facecolor="0.4", edgecolor="white", hatch="///",
-                                 label="stick (adhesion)"))
-        fig.legend(handles=handles, loc="outside lower center", fontsize="small")
+        hatch, outline = stick_cells(xe, ye, stick)
+        ax.add_collection(hatch, autolim=False)
+        ax.add_collection(outline, autolim=False)
+        fig.legend(handles=[Patch(facecolor="0.4", edgecolor="white", hatch="///",
+                                  label="stick (adhesion)")],
+                   loc="outside lower center", fontsize="small")
+    ax.set_xlim(xe[0], xe[-1])
+    ax.set_ylim(ye[0], ye[-1])
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]  (rolling direction, leading edge +a on the right)")
     ax.set_ylabel("y [mm]")
     ax.set_title(title or "contact patch")
+    return fig
+
+
+def row_patch_figure(fields: ContactFields, index: int = -1, title: str = "") -> Figure:
+    """Deflection magnitude |e| [mm] along x [mm] of a single-row patch (the closed form).
+
+    The row stands for the whole width (the closed form is uniform across it), so the
+    patch is drawn as a profile: |e| against x with the stick cells shaded (from cell
+    edge to cell edge) and the friction bound mu q_z / k dotted.
+    """
+    x = np.asarray(fields.x[index]) * 1e3
+    mag = np.hypot(fields.ex[index, 0], fields.ey[index, 0]) * 1e3
+    stick = np.asarray(fields.stick[index, 0], dtype=bool)
+    limit = np.asarray(fields.limit[index, 0], dtype=np.float64) * 1e3
+    edges = _edges(x, float(np.ptp(x)) / 10 if x.size > 1 else 1.0)
+    fig = Figure(figsize=(7.0, 4.2), layout="constrained")
+    ax = fig.subplots()
+    for k, (i0, i1) in enumerate(_runs(stick)):
+        ax.axvspan(edges[i0], edges[i1], color="C2", alpha=0.15, lw=0,
+                   label="_nolegend_" if k else "stick (adhesion)")
+    ax.plot(x, limit, ":", color="C3", lw=1.5, label=r"friction limit $\mu q_z/k$")
+    ax.plot(x, mag, "-", color="C0", lw=2.0, label="deflection $|e|$")
+    ax.set_xlim(edges[0], edges[-1])
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel("x [mm]  (rolling direction, leading edge +a on the right)")
+    ax.set_ylabel("deflection $|e|$ [mm]")
+    ax.grid(True, alpha=0.4)
+    ax.legend(loc="best", fontsize="small")
+    note = "contact patch: one row, the same across the width"
+    ax.set_title(f"{title}\n{note}" if title else note)
     return fig
 
 
@@ -435,6 +613,27 @@ def _field_limit(fields: ContactFields, index: int, row: int) -> NDArray[np.floa
     return np.asarray(fields.limit[index, row], dtype=np.float64)
 
 
+def _half_lengths(result: Result) -> dict[str, float]:
+    """Contact half-length a [m] of each test at its largest load, from the result's
+    scenario text; empty when the text no longer validates (the figures then fall back
+    to :func:`length_scale`). Only the schema is checked: no solver check, no warnings."""
+    from treadsim.errors import TreadsimError
+    from treadsim.scenario_schema import Scenario
+
+    if not result.scenario_text:
+        return {}
+    try:
+        scenario = Scenario.model_validate(tomllib.loads(result.scenario_text))
+        kb = scenario.tread.stiffness_per_length(scenario.contact.half_width)
+        return {t.name: max(scenario.contact.half_length.at(float(f), kb) for f in t.load)
+                for t in result.tests if t.n_points}
+    except (TreadsimError, tomllib.TOMLDecodeError, ValueError, TypeError,
+            AttributeError) as err:
+        logger.info("contact half-length of %s unknown (%s): default length scale",
+                    result.scenario_name, err)
+        return {}
+
+
 def plot_result(result: Result, out_dir: Path | str,
                 reference: dict[str, TestResult] | None = None,
                 field_index: int | None = None) -> list[Path]:
@@ -446,7 +645,9 @@ def plot_result(result: Result, out_dir: Path | str,
     Fig. 25) of point ``field_index`` (default: the point whose stationary share is
     nearest one half, where stick and slip both show). ``reference``
     maps test names to closed-form results of the same points, overlaid dashed black on
-    tests not themselves closed-form. Tests without points are skipped with a warning.
+    tests not themselves closed-form, labelled by :func:`closed_form_label` of the
+    scenario's machine (on the LAT100 it says that the disk curvature is left out). Tests
+    without points are skipped with a warning.
 
     Returns:
         The paths written, in test order.
@@ -454,18 +655,23 @@ def plot_result(result: Result, out_dir: Path | str,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
+    label = closed_form_label(machine_kind(result.scenario_text))
+    half_lengths = _half_lengths(result)
     for test in result.tests:
         if test.n_points == 0:
             logger.warning("test %r has no points: no figures", test.name)
             continue
         ref = (reference or {}).get(test.name) if test.method != "closed-form" else None
         stem, name = _safe(test.name), result.scenario_name
+        size = half_lengths.get(test.name)
         if test.kind == "steady":
-            paths.append(_save(steady_figure(test, name, ref), out / f"{stem}_forces.png"))
-            paths.append(_save(stationary_figure(test, name, ref),
+            paths.append(_save(steady_figure(test, name, ref, label, size),
+                               out / f"{stem}_forces.png"))
+            paths.append(_save(stationary_figure(test, name, ref, label),
                                out / f"{stem}_stationary.png"))
         elif test.kind == "transient" and test.distance is not None:
-            paths.append(_save(transient_figure(test, name, ref), out / f"{stem}_transient.png"))
+            paths.append(_save(transient_figure(test, name, ref, label, size),
+                               out / f"{stem}_transient.png"))
         else:
             logger.warning("test %r (kind %s) has no rolled distance: no force figure",
                            test.name, test.kind)
