@@ -19,7 +19,10 @@ def closed_form_reference(scenario: Scenario) -> dict[str, TestResult]:
 
     Tests it cannot honour (a friction law that is not coulomb, a pressure other than
     parabolic or uniform, camber, ...) are left out. On the LAT100 the closed form uses
-    the slip at the contact centre, so the overlay shows what the disk curvature adds.
+    the slip at the contact centre, so the overlay shows what the disk curvature adds;
+    :func:`treadsim.plots.plot_result` labels it so ("closed form (contact-centre slip,
+    no disk curvature)", from the result's ``machine.kind``), lest the gap be read as a
+    solver error.
     """
     method = ClosedForm(quiet=True)
     out: dict[str, TestResult] = {}
