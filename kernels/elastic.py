@@ -52,6 +52,11 @@ the tangent above; converged when ``max(|u'-u|, |v'-v|, |psi'-psi| 2a, |w'-w|) <
 (``|R| <= |R_old| (1 - 1e-4 lam)``, ``|R|^2 = sum R_r^2 + (R_psi/a)^2 + sum R_w^2`` [N]),
 else lam is halved (down to 1/64, which is accepted). The new bristle state is written to
 a second buffer that becomes the state when the step is committed (no copy per step).
+Cost: one pass over the bristles per evaluation, two per step in a transient (predictor,
+one Newton step; the consistent tangent converges quadratically) and one in a steady
+state. When the previous step needed a Newton step, the predictor is evaluated for the
+Newton sums alone (F, M_z, H: no new state, no output sums), and again in full should it
+pass the test at once.
 
 Arguments as :func:`treadsim_kernels.advance.advance_rigid`, plus
 
@@ -118,8 +123,8 @@ from .layout import (
     S_W,
 )
 
-PARALLEL_MIN_CELLS = 20000
-"""Grids with fewer bristles evaluate their rows on one thread."""
+PARALLEL_MIN_CELLS = 4000
+"""Grids with fewer bristles evaluate their rows on one thread (as the rigid kernel)."""
 
 FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
 
@@ -196,6 +201,7 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     cur_x, cur_y, cur_s = ex, ey, sliding
     nxt_x, nxt_y, nxt_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
     swapped = False
+    prev_iters = 1
     for n in range(drive.shape[0]):
         k0 = (phase + n + 1) % n_x
         g = 1.0 if n > 0 else 0.0
@@ -204,31 +210,34 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
         args = (cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
                 row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
                 use_w, work, colq, sums, tot, hrr, ddy_col, carcass)
-        r = _evaluate(c, *args)
+        # a predictor that rarely converges at once needs the Newton sums alone
+        lean = fast and prev_iters >= 2
+        r = _evaluate(lean, c, *args)
         _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio,
                  params[P_DX], drive[n, D_DT], use_w)
         lam = 1.0
         iters = max_iter + 1
-        current_evaluated = True
+        committable = not lean      # the last evaluation is the full one at c
         for it in range(max_iter):
             if _change(c, c_next, params[P_DX] * n_x, use_w) <= tol:
                 iters = it + 1
                 break
             for i in range(n_c):
                 c_try[i] = c[i] + lam * (c_next[i] - c[i])
-            r_try = _evaluate(c_try, *args)
+            r_try = _evaluate(False, c_try, *args)
             if r_try <= r * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
                 r = r_try
                 c[:] = c_try
                 _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio,
                          params[P_DX], drive[n, D_DT], use_w)
                 lam = min(1.0, 2.0 * lam)
-                current_evaluated = True
+                committable = True
             else:
                 lam *= 0.5
-                current_evaluated = False
-        if not current_evaluated:
-            _evaluate(c, *args)
+                committable = False
+        if not committable:
+            _evaluate(False, c, *args)
+        prev_iters = iters
         # commit: the bristles evaluated at c become the state
         cur_x, nxt_x = nxt_x, cur_x
         cur_y, nxt_y = nxt_y, cur_y
@@ -271,7 +280,7 @@ def _write_outputs(n, c, iters, tot, out, eout):
 
 
 @njit(cache=True, parallel=True)
-def _evaluate(c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
+def _evaluate(lean, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
               row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio, use_w,
               work, colq, sums, tot, hrr, ddy_col, carcass):
     """All bristles of step n under carcass c into the ``nxt`` buffers, rows in parallel.
@@ -283,12 +292,12 @@ def _evaluate(c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, 
     _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
     if n_y * n_x >= PARALLEL_MIN_CELLS:
         for j in prange(n_y):
-            _row(j, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
+            _row(j, lean, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
                  entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n,
                  c_old, ratio, use_w, work, colq, sums, ddy_col)
     else:   # small grids: a parallel launch per evaluation costs more than it saves
         for j in range(n_y):
-            _row(j, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
+            _row(j, lean, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
                  entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n,
                  c_old, ratio, use_w, work, colq, sums, ddy_col)
     _reduce_rows(sums, y, tot, hrr)
@@ -311,9 +320,9 @@ def _column_displacement(c, c_old, x, dxc, use_w, ddy_col):
 
 
 @njit(cache=True, inline="always")
-def _row(j, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
-         row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio, use_w,
-         work, colq, sums, ddy_col):
+def _row(j, lean, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
+         entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
+         use_w, work, colq, sums, ddy_col):
     yj, a_j, entry_j = y[j], row_half_length[j], entry[j]
     ddx = (c[S_U] - c[S_PSI] * yj) - (c_old[S_U] - c_old[S_PSI] * yj)
     ddy_entry = 0.0
@@ -322,15 +331,13 @@ def _row(j, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, en
         if use_w:
             ddy_entry += c[S_W + entry_j] - _w_at(x[0], a_j, c[S_W:], x.shape[0],
                                                   params[P_DX], ratio)
-    # per-cell outputs only for the string (None: compiled without them)
-    if fast and use_w:
-        _eval_row_radial(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
-                         entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col,
-                         ddy_entry, (work, colq), sums)
+    if fast and lean:       # Newton sums only: no new state, no output sums
+        _radial(j, cur_x, cur_y, cur_s, None, k0, x, yj, qz, entry_j, entry_frac[j], a_j,
+                params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq, sums)
     elif fast:
-        _eval_row_radial(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
-                         entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col,
-                         ddy_entry, None, sums)
+        _radial(j, cur_x, cur_y, cur_s, (nxt_x, nxt_y, nxt_s), k0, x, yj, qz, entry_j,
+                entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry,
+                use_w, work, colq, sums)
     elif use_w:
         _eval_row(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
                   entry_frac[j], a_j, params, friction, drive, n, ddx, ddy_col, ddy_entry,
@@ -339,6 +346,20 @@ def _row(j, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, en
         _eval_row(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
                   entry_frac[j], a_j, params, friction, drive, n, ddx, ddy_col, ddy_entry,
                   None, sums)
+
+
+@njit(cache=True, inline="always")
+def _radial(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j, params, mu_slide,
+            drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq, sums):
+    """:func:`_eval_row_radial` with the per-cell outputs of the string, or without
+    (``cells`` None: compiled without them, so that the loop vectorises)."""
+    if use_w:
+        _eval_row_radial(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j,
+                         params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, (work, colq),
+                         sums)
+    else:
+        _eval_row_radial(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j,
+                         params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, None, sums)
 
 
 @njit(cache=True)
@@ -437,14 +458,15 @@ def _set_cell(cells, j, i, g_xy, g_yy, q_y):
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _eval_row_radial(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_j, frac_j,
-                     a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, cells, sums):
+def _eval_row_radial(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j, params,
+                     mu_slide, drive, n, ddx, ddy_col, ddy_entry, cells, sums):
     """:func:`_eval_row` for the radial return (:func:`is_radial_return`): a sliding
     bristle is ``e = e_t mu q / (K |e_t|)``, ``v = (|e_t| - mu q / K) / h``, with the
     consistent tangent ``G = K r (I - e_t e_t^T / |e_t|^2)``, ``r = mu q / (K |e_t|)``
     (r = 1 and G = K I when stuck). Branch-free over the cells behind the entry cell so
     that the loop vectorises; the sums may be reassociated (they differ from
-    :func:`_eval_row` by rounding)."""
+    :func:`_eval_row` by rounding). ``nxt = (ex, ey, sliding)`` of the new state, or None
+    for the Newton sums alone (F, M_z, tangent; no state and no output sums)."""
     n_x = ex.shape[1]
     k, dxc, da = params[P_KY], params[P_DX], params[P_DA]
     inv_k = 1.0 / k
@@ -452,7 +474,8 @@ def _eval_row_radial(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_
     c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
     qscale = drive[n, D_QSCALE] * inv_k            # q / K: a deflection per unit pressure
     vsx = c_x + spin * yj
-    fx = fy = mz = stick = loaded = power = inp = wrk = outflow = stored = 0.0
+    vsy0 = c_y - spin * 0.5 * dxc                  # V_s,y = vsy0 - spin x_i behind the entry
+    fx = fy = mzx = stick = loaded = power = wrk = outflow = stored = 0.0
     gxx = gxy = gxy_x = gyy = gyy_x = gyy_xx = 0.0
     for seg in range(2):        # cells behind the entry cell: two runs of the ring buffer
         lo = 0 if seg == 0 else n_x - k0
@@ -463,12 +486,11 @@ def _eval_row_radial(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_
             s = i + off
             qk = qz[j, i] * qscale
             inside = qk > 0.0
-            vsy = c_y - spin * (x[i] + 0.5 * dxc)
             eox = ex[j, s]
             eoy = ey[j, s]
             ddy = ddy_col[i]
             etx = eox - vsx * dt - ddx
-            ety = eoy - vsy * dt - ddy
+            ety = eoy - (vsy0 - spin * x[i]) * dt - ddy
             e2 = etx * etx + ety * ety
             bound = (mu_restick if sliding[j, s] == 1 else mu_stick) * qk
             slides = inside and e2 > bound * bound
@@ -478,21 +500,9 @@ def _eval_row_radial(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_
             a = r / e2 if slides else 0.0          # G / K = r I - a e_t e_t^T
             enx = etx * r
             eny = ety * r
-            ex_n[j, s] = enx
-            ey_n[j, s] = eny
-            sl_n[j, s] = 1 if slides else 0
-            tx = k * enx
-            ty = k * eny
-            fx += tx
-            fy += ty
-            mz += x[i] * ty                      # - y_j F_x is added after the loop
-            stick += 1.0 if (inside and not slides) else 0.0
-            loaded += 1.0 if inside else 0.0
-            power += (lim * (emag - lim)) if slides else 0.0
-            inp += tx * vsx + ty * vsy
-            wrk += tx * ddx + ty * ddy
-            outflow += 0.0 if inside else (eox * eox + eoy * eoy)
-            stored += enx * enx + eny * eny
+            fx += enx
+            fy += eny
+            mzx += x[i] * eny
             g_xx = r - a * etx * etx
             g_xy = -a * etx * ety
             g_yy = r - a * ety * ety
@@ -502,23 +512,40 @@ def _eval_row_radial(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_
             gyy += g_yy
             gyy_x += g_yy * x[i]
             gyy_xx += g_yy * x[i] * x[i]
-            _set_cell(cells, j, i, k * g_xy * da, k * g_yy * da, ty * da)
-    mz -= yj * fx
+            _set_cell(cells, j, i, k * g_xy * da, k * g_yy * da, k * eny * da)
+            if nxt is not None:
+                ex_n, ey_n, sl_n = nxt
+                ex_n[j, s] = enx
+                ey_n[j, s] = eny
+                sl_n[j, s] = 1 if slides else 0
+                stick += 1.0 if (inside and not slides) else 0.0
+                loaded += 1.0 if inside else 0.0
+                power += (lim * (emag - lim)) if slides else 0.0
+                wrk += eny * ddy
+                outflow += 0.0 if inside else (eox * eox + eoy * eoy)
+                stored += enx * enx + eny * eny
+    # tau = K e: the slip power -sum tau . V_s dA from the sums (V_s,x is the row's)
+    inp = vsx * fx + vsy0 * fy - spin * mzx
+    wrk += ddx * fx
     power *= k / dt
+    mz = mzx - yj * fx
     # cells in front of the entry cell carry no bristle in contact
     for i in range(max(entry_j + 1, 0), n_x):
         s = i + k0
         if s >= n_x:
             s -= n_x
-        outflow += ex[j, s] ** 2 + ey[j, s] ** 2
-        _clear_cell(j, i, s, ex_n, ey_n, sl_n, cells)
+        _set_cell(cells, j, i, 0.0, 0.0, 0.0)
+        if nxt is not None:
+            outflow += ex[j, s] ** 2 + ey[j, s] ** 2
+            _clear_state(j, s, nxt)
     gyy_entry = 0.0
     if 0 <= entry_j < n_x:        # the entering bristle (part of a step) replaces the stored
         i = entry_j
         s = i + k0
         if s >= n_x:
             s -= n_x
-        outflow += ex[j, s] ** 2 + ey[j, s] ** 2
+        if nxt is not None:
+            outflow += ex[j, s] ** 2 + ey[j, s] ** 2
         qk = qz[j, i] * qscale
         if qk > 0.0:
             h = frac_j * dt
@@ -527,39 +554,50 @@ def _eval_row_radial(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_
             ety = -vsy * h - ddy_entry
             e2 = etx * etx + ety * ety
             lim0 = mu_stick * qk
-            loaded += 1.0
-            if e2 <= lim0 * lim0:
-                r, g_yy = 1.0, 1.0
-                sl_n[j, s] = 0
-                stick += 1.0
-            else:
+            slides = e2 > lim0 * lim0
+            if slides:
                 emag = math.sqrt(e2)
                 lim = mu_slide * qk
                 r = lim / emag
                 g_yy = r - r / e2 * ety * ety
-                sl_n[j, s] = 1
                 power += k * lim * (emag - lim) / h
+            else:
+                r, g_yy = 1.0, 1.0
+                stick += 1.0
             enx, eny = etx * r, ety * r
-            ex_n[j, s], ey_n[j, s] = enx, eny
-            tx, ty = k * enx, k * eny
-            fx += tx
-            fy += ty
-            mz += x[i] * ty - yj * tx
-            inp += tx * vsx + ty * vsy
-            wrk += ty * ddy_entry
+            fx += enx
+            fy += eny
+            mz += x[i] * eny - yj * enx
+            inp += enx * vsx + eny * vsy
+            wrk += eny * ddy_entry
             stored += enx * enx + eny * eny
+            loaded += 1.0
             gyy_entry = g_yy * (x[i] - a_j) ** 2
-            _set_cell(cells, j, i, 0.0, 0.0, ty * da)
+            _set_cell(cells, j, i, 0.0, 0.0, k * eny * da)
+            if nxt is not None:
+                ex_n, ey_n, sl_n = nxt
+                ex_n[j, s], ey_n[j, s], sl_n[j, s] = enx, eny, 1 if slides else 0
         else:
-            _clear_cell(j, i, s, ex_n, ey_n, sl_n, cells)
-    sums[j, R_FX], sums[j, R_FY], sums[j, R_MZ] = fx * da, fy * da, mz * da
-    sums[j, R_STICK], sums[j, R_LOADED], sums[j, R_POWER] = stick * da, loaded * da, power * da
-    sums[j, R_INPUT], sums[j, R_DAMP], sums[j, R_WORK] = -inp * da, 0.0, wrk * da
-    sums[j, R_OUT], sums[j, R_STORED] = 0.5 * k * outflow * da, 0.5 * k * stored * da
+            _set_cell(cells, j, i, 0.0, 0.0, 0.0)
+            if nxt is not None:
+                _clear_state(j, s, nxt)
     kda = k * da
+    sums[j, R_FX], sums[j, R_FY], sums[j, R_MZ] = fx * kda, fy * kda, mz * kda
+    sums[j, R_STICK], sums[j, R_LOADED], sums[j, R_POWER] = stick * da, loaded * da, power * da
+    sums[j, R_INPUT], sums[j, R_DAMP], sums[j, R_WORK] = -inp * kda, 0.0, wrk * kda
+    sums[j, R_OUT], sums[j, R_STORED] = 0.5 * k * outflow * da, 0.5 * k * stored * da
     sums[j, R_GXX], sums[j, R_GXY], sums[j, R_GXY_X] = gxx * kda, gxy * kda, gxy_x * kda
     sums[j, R_GYY], sums[j, R_GYY_X], sums[j, R_GYY_XX] = gyy * kda, gyy_x * kda, gyy_xx * kda
     sums[j, R_GYY_ENTRY] = gyy_entry * kda
+
+
+@njit(cache=True, inline="always")
+def _clear_state(j, s, nxt):
+    """No bristle in contact at storage index s of row j of the new state."""
+    ex_n, ey_n, sl_n = nxt
+    ex_n[j, s] = 0.0
+    ey_n[j, s] = 0.0
+    sl_n[j, s] = 0
 
 
 @njit(cache=True)

@@ -125,6 +125,8 @@ def test_elastic_kernel_equals_numpy_twin(modes, law, ellipse, anisotropic):
     np.testing.assert_allclose(ex1, ex2, rtol=0, atol=1e-13)
     np.testing.assert_allclose(c1, c2, rtol=1e-8, atol=1e-15)
     np.testing.assert_array_equal(e1[:, L.E_ITER], e2[:, L.E_ITER])
+    escale = np.abs(e2).max(axis=0) + 1e-300          # carcass, energy and power outputs
+    np.testing.assert_allclose(e1 / escale, e2 / escale, rtol=0, atol=1e-12)
 
 
 def test_sliding_tangent_equals_finite_differences():
