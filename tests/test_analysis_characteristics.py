@@ -226,3 +226,108 @@ def test_decreasing_input_order_gives_the_same_result():
 def test_bad_input(slip, force, message):
     with pytest.raises(ValueError, match=message):
         characterize(slip, force)
+
+
+# --------------------------------------------------------------------------- full sliding
+
+E_KB, E_A, E_MU = 4.5e6, 3.1e-3, 1.0          # compound E: C = 86.49 N/rad, mu F_z = 65 N
+ALPHA_05 = np.radians(np.linspace(0.0, 60.0, 121))   # the LAT100 sweep of the example data
+
+
+def test_hand_values_of_compound_e():
+    c = 2 * E_KB * E_A**2
+    assert c == pytest.approx(86.49, rel=1e-12)
+    assert math.degrees(math.atan(3 * E_MU * FZ / c)) == pytest.approx(66.0809, abs=1e-4)
+
+
+def test_near_peak_band_is_not_full_sliding_and_the_brush_estimate_is():
+    # noise-free compound A, 0.5 deg steps (as `treadsim run` of the closed form gives it)
+    f = cf.lateral_force(ALPHA_05, KB, A, MU, FZ)
+    alpha_s = math.atan(1 / THETA)                                   # 48.3544 deg
+    for fit in ("line", "curved"):
+        ch = characterize(ALPHA_05, f, stiffness_fit=fit, slip_kind="slip_angle")
+        # within 1 % of the peak from atan((1 - 0.01^(1/3)) / theta) = 41.4204 deg (the old
+        # "full sliding"), well before the brush slides fully
+        assert math.degrees(ch.peak_band_slip) == pytest.approx(41.4204, abs=0.02)
+        assert ch.sliding_slip == ch.peak_band_slip                  # the old name
+        # the estimate is atan(3 (F_peak - F_0) / C) of the fitted C ...
+        assert ch.sliding_sigma == pytest.approx(3 * (ch.peak_force - ch.offset) / ch.stiffness,
+                                                 rel=1e-14)
+        assert ch.sliding_estimate == pytest.approx(math.atan(ch.sliding_sigma), rel=1e-14)
+        # ... so it is high by the bias of C, which is below u_w = theta tan(w) (module
+        # docstring): alpha_s <= estimate <= atan(tan(alpha_s) / (1 - u_w))
+        u_w = THETA * math.tan(ch.stiffness_window)
+        assert alpha_s <= ch.sliding_estimate <= math.atan(math.tan(alpha_s) / (1 - u_w))
+        assert ch.sliding_beyond_sweep is False
+    assert math.degrees(ch.sliding_estimate) == pytest.approx(48.3544, abs=0.25)   # curved
+
+
+def test_a_curve_still_rising_at_the_end_has_no_band_and_slides_beyond_the_sweep():
+    # noise-free compound E: full sliding at 66.08 deg, beyond the 60 deg sweep
+    f = cf.lateral_force(ALPHA_05, E_KB, E_A, E_MU, FZ)
+    for fit in ("line", "curved"):
+        ch = characterize(ALPHA_05, f, stiffness_fit=fit, slip_kind="slip_angle")
+        assert ch.peak_slip == ALPHA_05[-1]                          # still rising
+        assert ch.peak_band_slip is None and ch.frictional is None
+        assert ch.transitional.end == ALPHA_05[-1]
+        assert ch.sliding_beyond_sweep is True
+        assert math.degrees(ch.sweep_end) == pytest.approx(60.0, rel=1e-14)
+        assert math.degrees(ch.sliding_estimate) == pytest.approx(66.0809, abs=0.5)
+
+
+def test_estimate_in_theoretical_slip_and_slip_ratio():
+    # finely sampled brush in theoretical slip: only the cubic C theta^2 s^3/3 is left to
+    # the curved fit, whose slope is C (1 + theta^2/3 k3) and intercept C theta^2/3 i3
+    # (k3, i3: projection of s^3 on {1, s, s^2} over the window, as in
+    # test_curved_fit_removes_the_second_order_bias); the estimate is 3 (mu F_z - F_0) / C
+    sigma = np.linspace(0.0, 1.5 / THETA, 1501)
+    ch = characterize(sigma, cf.force(sigma, KB, A, MU, FZ), stiffness_fit="curved",
+                      slip_kind="theoretical")
+    n, w = ch.stiffness_points, ch.stiffness_window
+    t = np.linspace(0.0, w, n)
+    i3, k3, _ = np.linalg.lstsq(np.column_stack([np.ones(n), t, t**2]), t**3, rcond=None)[0]
+    c_fit, f0 = C_A * (1 + THETA**2 / 3 * k3), C_A * THETA**2 / 3 * i3
+    assert ch.offset == pytest.approx(f0, rel=1e-6)
+    assert ch.sliding_estimate == ch.sliding_sigma
+    assert ch.sliding_sigma == pytest.approx(3 * (MUFZ - f0) / c_fit, rel=1e-9)
+    assert ch.sliding_sigma == pytest.approx(1 / THETA, rel=0.01)      # 1/theta = 1.124524
+    assert characterize(sigma, cf.force(sigma, KB, A, MU, FZ)).sliding_estimate is None
+    # tire kappa sweep: s = 1/7.35 gives kappa = s/(1-s) = 0.157407 (driving) and
+    # s/(1-s) with s = -1/7.35: -0.119760 (braking)
+    kb, a, mu, fz = 9e6, 0.07, 1.0, 4000.0
+    kappa = np.linspace(-0.3, 0.3, 1201)
+    f = cf.longitudinal_force(kappa, kb, a, mu, fz)
+    pos = characterize(kappa, f, stiffness_fit="curved", slip_kind="slip_ratio")
+    neg = characterize(kappa, f, stiffness_fit="curved", slip_kind="slip_ratio",
+                       branch="negative")
+    for ch in (pos, neg):
+        s_sl = 3 * (ch.peak_force - ch.offset) / ch.stiffness
+        assert ch.sliding_estimate == pytest.approx(s_sl / (1 - s_sl), rel=1e-12)
+    # the fitted C is low (0.5 % here), so the estimates lie beyond the exact values
+    assert 0.157407 < pos.sliding_estimate < 0.157407 * 1.02
+    assert -0.119760 * 1.02 < neg.sliding_estimate < -0.119760
+    assert pos.sliding_beyond_sweep is False and neg.sliding_beyond_sweep is False
+
+
+def test_a_noisy_plateau_ending_on_its_largest_sample_is_not_rising():
+    # F = min(100 s, 30) with +-0.01 N alternating on the plateau and the last sample the
+    # largest: the in-band points do not rise, so the band is reported (at s = 0.297)
+    s = np.linspace(0.0, 0.5, 51)
+    f = np.minimum(100.0 * s, 30.0)
+    f[30:] += 0.01 * (-1.0) ** np.arange(21)
+    f[-1] = 30.02
+    ch = characterize(s, f)
+    assert ch.peak_slip == 0.5
+    assert ch.peak_band_slip == pytest.approx(0.2973, abs=1e-3)
+    # while a straight line to the end still rises
+    assert characterize(s, 100.0 * s).peak_band_slip is None
+
+
+def test_curved_fit_linear_section_ends_where_its_curvature_leaves_the_line():
+    # inside the window, |c_2| s^2 = departure C s: s = departure C / |c_2|
+    ch = characterize(ALPHA_05, cf.lateral_force(ALPHA_05, KB, A, MU, FZ),
+                      stiffness_fit="curved")
+    assert ch.linear_end < ch.stiffness_window
+    # by hand from the brush in tan(alpha): c_2 ~ -C theta, so s ~ 0.05 / theta = 0.0562
+    # rad (3.22 deg); the fit's c_2 also absorbs the cubic, so allow 0.5 deg
+    assert math.degrees(ch.linear_end) == pytest.approx(math.degrees(0.05 / THETA), abs=0.5)

@@ -13,11 +13,25 @@ theoretical slip [-]) and the force ``F`` [N] of one sweep and returns
   used and returned. ``F_0`` is the vertical offset at zero slip (the seed's
   "pseudo-camber" shift, Sect. 4.2).
 * **peak**: the largest force of the branch and the slip at which it is sampled.
-* **full sliding**: the slip at which the force enters, and stays in up to the peak,
-  the band ``F >= F_peak - sliding_tolerance (F_peak - F_0)``.
+* **near-peak band** (:attr:`Characteristics.peak_band_slip`): the slip at which the
+  force enters, and stays in up to the peak, the band
+  ``F >= F_peak - sliding_tolerance |F_peak - F_0|`` ("within 1 % of the peak from", for
+  the default tolerance). It is *not* the full-sliding slip: the brush force enters the
+  band well before it slides fully (below). None when the curve still rises at the end
+  of the sweep: the peak is the last sample and the in-band points rise by more than
+  ``z`` standard errors of their slope (or there are fewer than 3 of them).
+* **full sliding, brush estimate** (:attr:`Characteristics.sliding_estimate`): the
+  closed-form brush slides fully at the theoretical slip ``sigma_sl = 3 mu F_z / C``
+  (``docs/physics.md``); with ``mu F_z`` estimated by ``|F_peak - F_0|`` and C the
+  fitted stiffness, ``sigma_sl = 3 |F_peak - F_0| / C``, given as a slip angle
+  ``atan(sigma_sl)`` or a slip ratio ``sigma_sl / (1 - sigma_sl)`` when ``slip_kind``
+  says which the slip is. It is an estimate, exact for a noise-free brush curve with the
+  exact C, and it may lie beyond the sweep (then it extrapolates, and ``F_peak`` is
+  still below ``mu F_z``, which makes it low; a stiffness biased low makes it high).
 * **sections** (seed Fig. 16, after Pacejka): *linear* from zero slip to where the force
-  departs from the line by more than ``departure`` (relative to ``C s``), *transitional*
-  from there to full sliding, *frictional* from full sliding to the end of the sweep.
+  departs from the line by more than ``departure`` (relative to ``C s``; inside the window
+  of a curved fit, where its ``c_2 s|s|`` term reaches that share), *transitional*
+  from there to the near-peak band, *frictional* from there to the end of the sweep.
 
 Accuracy for the closed-form brush curve ``F = C s (1 - u + u^2/3)``, ``u = theta |s|``
 (``docs/physics.md``), noise-free: the line's slope over a window ``|s| <= w`` is low by
@@ -32,12 +46,21 @@ on a 1 %-noise LAT100 curve sampled every 0.5 deg (the example data) the line is
 about 12 % with 6 % scatter, the curved fit unbiased with 14 % scatter; the standard
 errors reported are those of the chosen window's fit (scatter only, no bias).
 
-The brush force approaches its plateau as ``lambda^3`` (``lambda = 1 - u``): the band
-of full sliding is entered at ``u = 1 - sliding_tolerance^(1/3)``, i.e. before the true
-sliding slip ``1/theta``; the peak of noise-free samples is the first sample at or
-beyond ``1/theta``. For noisy data make ``sliding_tolerance`` several times the scatter
-over ``|F_peak - F_0|``; the peak sample is then biased high by about two standard
-deviations of the noise.
+The brush force approaches its plateau as ``lambda^3`` (``lambda = 1 - u``): the
+near-peak band is entered at ``u = 1 - sliding_tolerance^(1/3)``, i.e. well before the
+true sliding slip ``1/theta`` (compound A on the LAT100, noise-free: 41.42 deg for a 1 %
+band, full sliding at 48.35 deg); the peak of noise-free samples is the first sample at
+or beyond ``1/theta``. For noisy data make ``sliding_tolerance`` several times the
+scatter over ``|F_peak - F_0|``; the peak sample is then biased high by about two
+standard deviations of the noise, and the brush estimate of full sliding with it.
+
+The brush estimate ``tan(alpha_sl) = 3 |F_peak - F_0| / C`` inherits the relative error
+of C: a line fit low by ``u_w`` puts ``tan(alpha_sl)`` high by ``u_w / (1 - u_w)``
+(compound A, noise-free, 0.5 deg steps: 49.66 deg from the line fit, 48.55 deg from the
+curved fit, exact 48.35 deg). For a one-sided sweep (a LAT100 curve from 0 deg) prefer
+``stiffness_fit="curved"``: the line's intercept is then biased by up to
+``C theta w^2 / 6`` (above), which is mistaken for an offset (1.36 N for compound A's
+example data, whose true offset is 0; 0.14 +- 0.45 N from the curved fit).
 
 All slip values in the result are in the units of the ``slip`` passed in; forces in N;
 the stiffness in N per unit slip (N/rad for a slip angle in rad, N for a slip ratio).
@@ -46,18 +69,20 @@ the stiffness in N per unit slip (N/rad for a slip angle in rad, N for a slip ra
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Characteristics", "Section", "characterize", "Branch"]
+__all__ = ["Characteristics", "Section", "characterize", "Branch", "SlipKind"]
 
 log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 Branch = Literal["auto", "positive", "negative"]
+SlipKind = Literal["slip_angle", "slip_ratio", "theoretical"]
 
 
 @dataclass(frozen=True)
@@ -94,8 +119,9 @@ class Characteristics:
         peak_force: the extreme force on the branch [N] (signed): the largest for a
             force that rises with slip (stiffness > 0), the smallest when it falls.
         peak_slip: slip of that sample.
-        sliding_slip: slip at which full sliding starts (band entry, interpolated), or
-            None if the sweep ends before the force levels off.
+        peak_band_slip: slip from which the force stays within ``sliding_tolerance`` of
+            the peak (band entry, interpolated), or None if the curve still rises at the
+            end of the sweep. Not the full-sliding slip (see the module docstring).
         linear_end: end of the linear section (interpolated).
         final_force: force at the largest ``|s|`` of the branch [N]; below
             ``peak_force`` when the force falls after its peak.
@@ -103,6 +129,15 @@ class Characteristics:
         branch: ``"positive"`` (s >= 0) or ``"negative"`` (s <= 0).
         linear_tolerance, departure, sliding_tolerance: the tolerances used [-].
         stiffness_fit: ``"line"`` or ``"curved"``, the zero-slip fit used.
+        sliding_sigma: brush estimate of the theoretical slip of full sliding,
+            ``3 |F_peak - F_0| / C`` [-], signed like the branch.
+        sliding_estimate: the same as a slip in the units passed in (``slip_kind``):
+            ``atan(sliding_sigma)`` [rad], ``sliding_sigma / (1 - sliding_sigma)`` [-] or
+            ``sliding_sigma``; None without ``slip_kind`` or when no slip reaches it
+            (a slip ratio for ``sliding_sigma >= 1``). May lie beyond the sweep
+            (:attr:`sliding_beyond_sweep`).
+
+    ``sliding_slip`` is the old name of :attr:`peak_band_slip` (kept as an alias).
     """
 
     stiffness: float
@@ -114,7 +149,7 @@ class Characteristics:
     stiffness_within_tolerance: bool
     peak_force: float
     peak_slip: float
-    sliding_slip: float | None
+    peak_band_slip: float | None
     linear_end: float
     final_force: float
     linear: Section
@@ -125,6 +160,26 @@ class Characteristics:
     departure: float
     sliding_tolerance: float
     stiffness_fit: str = "line"
+    sliding_sigma: float = float("nan")
+    sliding_estimate: float | None = None
+
+    @property
+    def sliding_slip(self) -> float | None:
+        """Old name of :attr:`peak_band_slip` (the near-peak band entry, not full sliding)."""
+        return self.peak_band_slip
+
+    @property
+    def sweep_end(self) -> float:
+        """The slip at the end of the branch (largest ``|s|``), signed."""
+        return self.sections[-1].end
+
+    @property
+    def sliding_beyond_sweep(self) -> bool | None:
+        """True if :attr:`sliding_estimate` lies beyond the end of the sweep (None if
+        there is no estimate)."""
+        if self.sliding_estimate is None:
+            return None
+        return abs(self.sliding_estimate) > abs(self.sweep_end)
 
     @property
     def sections(self) -> tuple[Section, ...]:
@@ -137,7 +192,8 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
                  linear_tolerance: float = 0.005, departure: float = 0.05,
                  sliding_tolerance: float = 0.01, z: float = 2.0, min_points: int = 4,
                  window_cap: float = 0.5,
-                 stiffness_fit: Literal["line", "curved"] = "line") -> Characteristics:
+                 stiffness_fit: Literal["line", "curved"] = "line",
+                 slip_kind: SlipKind | None = None) -> Characteristics:
     """Characteristic values of the force curve ``force(slip)`` (see the module docstring).
 
     Args:
@@ -156,7 +212,11 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
         min_points: fewest points in the zero-slip fit (>= 3).
         window_cap: the window never takes points whose force differs from the force at
             the smallest ``|s|`` by more than this share of the curve's largest difference.
-        stiffness_fit: ``"line"`` (default) or ``"curved"`` (line plus ``c_2 s|s|``).
+        stiffness_fit: ``"line"`` (default) or ``"curved"`` (line plus ``c_2 s|s|``);
+            prefer ``"curved"`` for one-sided sweeps (module docstring).
+        slip_kind: what ``slip`` is, ``"slip_angle"`` [rad], ``"slip_ratio"`` [-] or
+            ``"theoretical"`` [-], for :attr:`Characteristics.sliding_estimate`
+            (default None: no estimate in slip units, ``sliding_sigma`` only).
 
     Raises:
         ValueError: arrays of different or wrong shape, non-finite values, slip not
@@ -172,6 +232,9 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
             raise ValueError(f"{name} must be > 0 (got {value!r})")
     if not z >= 0:
         raise ValueError(f"z must be >= 0 (got {z!r})")
+    if slip_kind not in (None, "slip_angle", "slip_ratio", "theoretical"):
+        raise ValueError("slip_kind must be 'slip_angle', 'slip_ratio', 'theoretical' or "
+                         f"None (got {slip_kind!r})")
     s, f = _validated(slip, force, min_points)
     fit = _zero_slip_fit(s, f, linear_tolerance, z, min_points, window_cap,
                          stiffness_fit == "curved")
@@ -181,7 +244,7 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
         r = characterize(s, -f, branch=branch, linear_tolerance=linear_tolerance,
                          departure=departure, sliding_tolerance=sliding_tolerance, z=z,
                          min_points=min_points, window_cap=window_cap,
-                         stiffness_fit=stiffness_fit)
+                         stiffness_fit=stiffness_fit, slip_kind=slip_kind)
         return replace(r, stiffness=-r.stiffness, offset=-r.offset,
                        peak_force=-r.peak_force, final_force=-r.final_force)
 
@@ -203,7 +266,7 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
     peak = float(bf[ipk])
     rise = abs(peak - bf0)
 
-    # Full sliding: enter the band F >= peak - tol * rise and stay up to the peak.
+    # Near-peak band: enter F >= peak - tol * rise and stay in it up to the peak.
     band = peak - sliding_tolerance * rise
     below = np.nonzero(bf[: ipk + 1] < band)[0]
     sliding: float | None
@@ -212,18 +275,22 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
     else:
         j = int(below[-1])
         sliding = _crossing(bs[j], bs[j + 1], bf[j] - band, bf[j + 1] - band)
-        in_band = int(np.count_nonzero(bf[j + 1:] >= band))
-        if ipk == bs.size - 1 and in_band < 3:
-            sliding = None          # still rising at the end of the sweep
+        if ipk == bs.size - 1 and _still_rising(bs[j + 1:], bf[j + 1:], z, peak):
+            sliding = None          # the peak is the last sample and the force rises to it
 
     # Linear section: from the window edge on, the last point within `departure` of the line.
+    # Inside the window of a curved fit the fitted c_2 s|s| says where the line is left:
+    # |c_2| s^2 = departure C s at s = departure C / |c_2|.
+    inside = (departure * bc / abs(fit.curvature) if fit.curvature != 0.0 else math.inf)
     line = bf0 + bc * bs
     with np.errstate(divide="ignore", invalid="ignore"):
         dep = np.abs(bf - line) / np.abs(bc * bs)
     stop = ipk if sliding is not None else bs.size - 1
     cand = np.nonzero((bs >= fit.window * (1 - 1e-12)) & (np.arange(bs.size) <= stop))[0]
     ok = cand[dep[cand] <= departure]
-    if cand.size == 0:
+    if inside < fit.window:
+        linear_end = min(inside, float(bs[-1]))
+    elif cand.size == 0:
         linear_end = min(fit.window, float(bs[-1]))
     elif ok.size == 0:
         linear_end = float(bs[cand[0]])
@@ -243,16 +310,19 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
                     if trans_end > linear_end else None)
     frictional = (Section("frictional", sign * sliding, sign * end)
                   if sliding is not None and end > sliding else None)
+    sigma_sl = 3.0 * rise / bc if bc > 0 else math.inf
     return Characteristics(
         stiffness=c, stiffness_stderr=fit.slope_stderr, offset=f0,
         offset_stderr=fit.intercept_stderr, stiffness_window=fit.window,
         stiffness_points=fit.points, stiffness_within_tolerance=fit.within_tolerance,
         peak_force=sign * peak, peak_slip=sign * float(bs[ipk]),
-        sliding_slip=None if sliding is None else sign * sliding,
+        peak_band_slip=None if sliding is None else sign * sliding,
         linear_end=sign * linear_end, final_force=sign * float(bf[-1]),
         linear=linear, transitional=transitional, frictional=frictional, branch=branch,
         linear_tolerance=linear_tolerance, departure=departure,
-        sliding_tolerance=sliding_tolerance, stiffness_fit=stiffness_fit)
+        sliding_tolerance=sliding_tolerance, stiffness_fit=stiffness_fit,
+        sliding_sigma=sign * sigma_sl, sliding_estimate=_slip_of_sigma(sign * sigma_sl,
+                                                                        slip_kind))
 
 
 # --------------------------------------------------------------------------- helpers
@@ -267,6 +337,7 @@ class _LineFit:
     window: float
     points: int
     within_tolerance: bool
+    curvature: float = 0.0      # c_2 of the curved fit [N per unit slip^2], 0 for a line
 
 
 def _validated(slip: ArrayLike, force: ArrayLike, min_points: int) -> tuple[FloatArray, ...]:
@@ -286,6 +357,35 @@ def _validated(slip: ArrayLike, force: ArrayLike, min_points: int) -> tuple[Floa
         raise ValueError("slip must be strictly monotone")
     order = np.argsort(s)
     return s[order], f[order]
+
+
+def _still_rising(s: FloatArray, f: FloatArray, z: float, peak: float) -> bool:
+    """Whether the in-band points ``(s, f)`` that end at the peak still rise.
+
+    True for fewer than 3 points, or when the slope of a line through them exceeds ``z``
+    standard errors and the rise it gives over them exceeds 1e-9 of the peak (rounding).
+    """
+    n = s.size
+    if n < 3:
+        return True
+    x = np.column_stack([np.ones(n), s - s.mean()])
+    b, *_ = np.linalg.lstsq(x, f, rcond=None)
+    resid = f - x @ b
+    se = math.sqrt(float(resid @ resid) / (n - 2) / float(np.sum((s - s.mean()) ** 2)))
+    slope = float(b[1])
+    return slope > z * se and slope * float(s[-1] - s[0]) > 1e-9 * abs(peak)
+
+
+def _slip_of_sigma(sigma: float, kind: SlipKind | None) -> float | None:
+    """The slip of theoretical slip ``sigma`` [-]: alpha = atan(sigma), kappa = sigma /
+    (1 - sigma) (None for sigma >= 1 or an infinite sigma), or sigma itself."""
+    if kind is None or not math.isfinite(sigma):
+        return None
+    if kind == "slip_angle":
+        return math.atan(sigma)
+    if kind == "slip_ratio":
+        return sigma / (1.0 - sigma) if sigma < 1.0 else None
+    return sigma
 
 
 def _crossing(x0: float, x1: float, y0: float, y1: float) -> float:
@@ -332,8 +432,7 @@ def _zero_slip_fit(s: FloatArray, f: FloatArray, tol: float, z: float, min_point
         log.warning("zero-slip fit: the slopes of the two smallest windows (from |s| <= %.4g, "
                     "%d points) differ by more than the tolerance %.3g; using the smallest "
                     "(sample more finely near zero slip)", chosen.window, chosen.points, tol)
-    return _LineFit(chosen.slope, chosen.intercept, chosen.slope_stderr,
-                    chosen.intercept_stderr, chosen.window, chosen.points, accepted > 1)
+    return replace(chosen, within_tolerance=accepted > 1)
 
 
 def _line_fit(t: FloatArray, y: FloatArray, w: float, n: int, curved: bool) -> _LineFit:
@@ -348,4 +447,4 @@ def _line_fit(t: FloatArray, y: FloatArray, w: float, n: int, curved: bool) -> _
     return _LineFit(slope=float(b[1] / w), intercept=float(b[0]),
                     slope_stderr=float(np.sqrt(cov[1, 1]) / w),
                     intercept_stderr=float(np.sqrt(cov[0, 0])), window=float(w), points=n,
-                    within_tolerance=True)
+                    within_tolerance=True, curvature=float(b[2] / w**2) if curved else 0.0)
