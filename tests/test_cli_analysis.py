@@ -2,6 +2,8 @@
 
 import csv
 import math
+import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
@@ -85,7 +87,7 @@ def closed_form_results(tmp_path_factory):
     """Compound A on the LAT100 and the passenger tire, closed form, as results files."""
     folder = tmp_path_factory.mktemp("results")
     paths = {}
-    for stem in ("lat100_compound_A", "passenger_tire_flat"):
+    for stem in ("lat100_compound_A", "lat100_compound_E", "passenger_tire_flat"):
         text = (SCEN / f"{stem}.toml").read_text().replace('solver = "bristle"',
                                                            'solver = "closed-form"')
         result = treadsim.solve(treadsim.loads_scenario(text))
@@ -205,3 +207,115 @@ def test_compare_bad_input_is_one_line_with_exit_2(tmp_path, capsys):
     assert "no column 'stiffness'" in _one_line_error(capsys)
     assert main(["compare", "--slip-speed", "5.8 km", "--lab-speed", "6.5 km/h"]) == 2
     assert "--slip-speed must be a speed" in _one_line_error(capsys)
+
+
+# --------------------------------------------------------------------------- review fixes
+
+
+def test_characterize_reports_the_near_peak_band_and_the_brush_sliding_estimate(
+        tmp_path, capsys, closed_form_results):
+    # noise-free closed form, 0.5 deg steps. A: C = 208.088 N/rad, mu F_z = 78 N, full
+    # sliding at atan(3 * 78 / 208.088) = 48.3544 deg; within 1 % of the peak from
+    # atan((1 - 0.01^(1/3)) / theta) = 41.4204 deg. E: atan(3 * 65 / 86.49) = 66.0809 deg,
+    # beyond the 60 deg sweep, and the force still rises at 60 deg.
+    out = tmp_path / "cf.csv"
+    assert main(["characterize", str(closed_form_results["lat100_compound_A"]),
+                 str(closed_form_results["lat100_compound_E"]), "--test", "alpha-sweep",
+                 "-o", str(out), "--no-magic-formula"]) == 0
+    printed = capsys.readouterr().out
+    line_a, line_e = printed.splitlines()[:2]
+    assert "within 1 % of peak from 41.42 deg" in line_a
+    assert "full sliding 48.5" in line_a and "(brush estimate, atan(3 (F_peak - F_0)/C))" in line_a
+    assert "within 1 % of peak from - (still rising at the end)" in line_e
+    assert "beyond the sweep's 60 deg)" in line_e
+    row_a, row_e = _rows(out)
+    assert float(row_a["peak_band_slip"]) == pytest.approx(41.4204, abs=0.02)
+    assert float(row_a["sliding_estimate"]) == pytest.approx(48.3544, abs=0.25)
+    assert row_e["peak_band_slip"] == ""                        # not reached
+    assert float(row_e["sliding_estimate"]) == pytest.approx(66.0809, abs=0.5)
+    assert float(row_e["slip_end"]) == pytest.approx(60.0, rel=1e-12)
+
+
+def test_characterize_offset_is_that_of_the_curved_fit_by_default(tmp_path, capsys):
+    # example data: A has no offset, E a +1.5 N offset (examples/data/README.md), 1 % noise
+    out, line = tmp_path / "curved.csv", tmp_path / "line.csv"
+    files = [str(DATA / f"lat100_{c}_alpha.csv") for c in "AE"]
+    assert main(["characterize", *files, "-o", str(out), "--no-magic-formula"]) == 0
+    assert main(["characterize", *files, "-o", str(line), "--no-magic-formula",
+                 "--stiffness-fit", "line"]) == 0
+    a, e = _rows(out)
+    for row, true in ((a, 0.0), (e, 1.5)):                     # within 2 standard errors
+        assert abs(float(row["offset"]) - true) < 2 * float(row["offset_stderr"])
+    # the line through a one-sided window mistakes the curvature for an offset
+    a_line = _rows(line)[0]
+    assert float(a_line["offset"]) > 3 * float(a_line["offset_stderr"])
+
+
+def test_compare_prints_no_negative_zero(capsys):
+    assert main(["compare", "--alpha", str(DATA / "tire_A_alpha.csv"), "--kappa",
+                 str(DATA / "tire_A_kappa.csv"), "--branch", "negative"]) == 0
+    out = capsys.readouterr().out
+    # braking: from 0 to the alpha sweep's end, -tan(15 deg) = -0.2679
+    assert "common theoretical slip 0 .. -0.2679 (101 points)" in out
+    assert "-0 " not in out and "-0.0000 " not in out
+
+
+def _closed_stdout(argv):
+    """Run treadsim with its stdout a pipe closed at once (like `| head -0`), unbuffered."""
+    code = f"import sys; from treadsim.cli import main; sys.exit(main({argv!r}))"
+    proc = subprocess.Popen([sys.executable, "-u", "-c", code], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, cwd=ROOT)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    proc.wait(timeout=120)
+    return err
+
+
+def test_a_closed_stdout_loses_no_output_file(tmp_path):
+    err = _closed_stdout(["compare", "--alpha", str(DATA / "tire_A_alpha.csv"), "--kappa",
+                          str(DATA / "tire_A_kappa.csv"), "-o", str(tmp_path / "m.h5"),
+                          "--branch", "negative", "--plots", str(tmp_path / "p")])
+    assert "Traceback" not in err
+    with h5py.File(tmp_path / "m.h5") as fh:
+        assert fh["sigma"][0] == 0.0 and fh["sigma"][-1] < 0
+    assert len(list((tmp_path / "p").glob("modality_*.png"))) == 3
+    err = _closed_stdout(["characterize", LAT_A, "-o", str(tmp_path / "c.csv"),
+                          "--plots", str(tmp_path / "c")])
+    assert "Traceback" not in err and len(_rows(tmp_path / "c.csv")) == 1
+    assert len(list((tmp_path / "c").glob("*.png"))) == 1
+    (tmp_path / "x.csv").write_text("compound, stiffness [N/rad]\nA, 3\nB, 2\nC, 1\n")
+    err = _closed_stdout(["compare", "--rank", str(tmp_path / "x.csv"), str(tmp_path / "x.csv"),
+                          "-o", str(tmp_path / "r.csv"), "--plots", str(tmp_path / "r")])
+    assert "Traceback" not in err and (tmp_path / "r.csv").exists()
+    assert (tmp_path / "r" / "ranking_stiffness.png").exists()
+    err = _closed_stdout(["fit", "--scenario", str(SCEN / "lat100_compound_A.toml"), "--data",
+                          LAT_A, "--test", "alpha-sweep", "--params", "friction.mu", "-o",
+                          str(tmp_path / "f.toml"), "--plots", str(tmp_path / "f")])
+    assert "Traceback" not in err and (tmp_path / "f.toml").exists()
+    assert (tmp_path / "f" / "f_fit.png").exists()
+
+
+def test_fit_refuses_data_of_another_machine_in_one_line(tmp_path, capsys):
+    # tire data (sidecar machine = "tire": a flat road) and a LAT100 scenario
+    out = tmp_path / "f3.toml"
+    assert main(["fit", "--scenario", str(SCEN / "lat100_compound_A.toml"), "--data",
+                 str(DATA / "tire_A_kappa.csv"), "--test", "alpha-sweep", "--params",
+                 "tread.kb", "-o", str(out)]) == 2
+    line = _one_line_error(capsys)
+    assert "tire_A_kappa.toml: machine = 'tire' (machine.kind 'flat')" in line
+    assert "has machine.kind 'lat100'" in line
+    assert not out.exists()
+
+
+def test_fitted_scenario_runs_without_colliding_with_the_base_run(tmp_path, capsys,
+                                                                  monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    base = tmp_path / "base.toml"
+    base.write_text((SCEN / "lat100_compound_A.toml").read_text().replace(
+        'solver = "bristle"', 'solver = "closed-form"'))
+    assert main(["run", str(base), "--no-plots"]) == 0
+    assert main(["fit", "--scenario", str(base), "--data", LAT_A, "--test", "alpha-sweep",
+                 "--params", "tread.kb,friction.mu", "-o", "fitted.toml"]) == 0
+    assert main(["run", "fitted.toml", "--no-plots"]) == 0
+    assert (tmp_path / "lat100-compound-A.h5").exists()
+    assert (tmp_path / "lat100-compound-A-fitted.h5").exists()

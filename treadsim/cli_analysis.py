@@ -75,9 +75,12 @@ def add_commands(sub: Any) -> None:
     ch.add_argument("--plots", type=Path, metavar="DIR", help="folder for one plot per curve")
     ch.add_argument("--overwrite", action="store_true")
     ch.add_argument("--sliding-tolerance", type=float, default=0.01,
-                    help="width of the full-sliding band as a share of the force rise "
-                         "(default 0.01; make it a few times the scatter for noisy data)")
-    ch.add_argument("--stiffness-fit", choices=("line", "curved"), default="line")
+                    help="width of the near-peak band as a share of the force rise: the "
+                         "'within 1 %% of peak from' slip (default 0.01; make it a few "
+                         "times the scatter for noisy data)")
+    ch.add_argument("--stiffness-fit", choices=("line", "curved"), default="curved",
+                    help="zero-slip fit: line plus c2 s|s| (curved, default: no curvature "
+                         "bias in the stiffness and offset) or a straight line")
     ch.add_argument("--no-magic-formula", action="store_true", help="skip the Magic Formula")
     ch.set_defaults(func=_characterize)
 
@@ -131,12 +134,14 @@ def _fit(args: argparse.Namespace) -> int:
     tests = [t.strip() for t in args.test.split(",") if t.strip()]
     result = _guard(lambda: fit_scenario(base, curves, tests, args.params, args.method,
                                          sigma=sigma, grid=grid, threads=args.threads))
+    # every file first, then the report: a closed stdout (`| head`) loses no result
     _write_text(args.output, result.scenario_text)
-    print(result.table())
-    print(f"wrote {args.output}")
+    wrote = [args.output]
     if args.plots:
         from .analysis.figures import fit_figure, save_figure
-        path = save_figure(fit_figure(result), args.plots / f"{args.output.stem}_fit.png")
+        wrote.append(save_figure(fit_figure(result), args.plots / f"{args.output.stem}_fit.png"))
+    print(result.table())
+    for path in wrote:
         print(f"wrote {path}")
     if not result.success:
         print(f"treadsim: the fit did not converge: {result.message}", file=sys.stderr)
@@ -152,7 +157,8 @@ _CH_COLUMNS = [
     ("load", "N"), ("speed", "km/h"), ("points", ""), ("stiffness", "N/rad|N"),
     ("stiffness_stderr", "N/rad|N"), ("stiffness_window", "deg|-"), ("offset", "N"),
     ("offset_stderr", "N"), ("peak_force", "N"), ("peak_slip", "deg|-"),
-    ("sliding_slip", "deg|-"), ("linear_end", "deg|-"), ("final_force", "N"),
+    ("peak_band_slip", "deg|-"), ("sliding_estimate", "deg|-"), ("slip_end", "deg|-"),
+    ("linear_end", "deg|-"), ("final_force", "N"),
     ("mf_B", "1/rad|1"), ("mf_C", "1"), ("mf_D", "N"), ("mf_E", "1"), ("mf_Sh", "deg|-"),
     ("mf_Sv", "N"), ("mf_stiffness", "N/rad|N"), ("mf_rms", "N"),
 ]
@@ -165,13 +171,14 @@ def _characterize(args: argparse.Namespace) -> int:
         _refuse_existing(args.output, args.overwrite)
     if not args.sliding_tolerance > 0:
         raise TreadsimError(f"--sliding-tolerance must be > 0 (got {args.sliding_tolerance})")
-    rows = []
+    rows, report, wrote = [], [], []
     for item in _curves_of(args.inputs, args.test):
         kind = item["slip_kind"]
         unit, factor = _SLIP_UNIT[kind]
         ch = _guard(lambda it=item: characterize(it["slip"], it["force"],
                                                  sliding_tolerance=args.sliding_tolerance,
-                                                 stiffness_fit=args.stiffness_fit))
+                                                 stiffness_fit=args.stiffness_fit,
+                                                 slip_kind=it["slip_kind"]))
         mf = None
         if not args.no_magic_formula:
             mf = _guard(lambda it=item: fit_magic_formula(it["slip"], it["force"]))
@@ -183,7 +190,9 @@ def _characterize(args: argparse.Namespace) -> int:
             "stiffness_window": ch.stiffness_window * factor, "offset": ch.offset,
             "offset_stderr": ch.offset_stderr, "peak_force": ch.peak_force,
             "peak_slip": ch.peak_slip * factor,
-            "sliding_slip": None if ch.sliding_slip is None else ch.sliding_slip * factor,
+            "peak_band_slip": _times(ch.peak_band_slip, factor),
+            "sliding_estimate": _times(ch.sliding_estimate, factor),
+            "slip_end": ch.sweep_end * factor,
             "linear_end": ch.linear_end * factor, "final_force": ch.final_force}
         if mf is not None:
             p = mf.params
@@ -191,33 +200,68 @@ def _characterize(args: argparse.Namespace) -> int:
                         "mf_Sh": p.Sh * factor, "mf_Sv": p.Sv, "mf_stiffness": p.stiffness,
                         "mf_rms": mf.residual_rms})
         rows.append(row)
-        sliding = "-" if row["sliding_slip"] is None else f"{row['sliding_slip']:.4g} {unit}"
-        print(f"{item['source']} [{item['test']}]: {item['compound']}, stiffness "
-              f"{ch.stiffness:.5g} +- {ch.stiffness_stderr:.2g} "
-              f"{'N/rad' if kind == 'slip_angle' else 'N'}, offset {ch.offset:.3g} N, peak "
-              f"{ch.peak_force:.5g} N at {ch.peak_slip * factor:.4g} {unit}, full sliding "
-              f"from {sliding}" + ("" if mf is None else
-                                    f"; Magic Formula B {mf.params.B:.4g} C {mf.params.C:.4g}"
-                                    f" D {mf.params.D:.4g} E {mf.params.E:.4g} (RMS "
-                                    f"{mf.residual_rms:.3g} N)"))
+        report.append(_characteristics_line(item, ch, mf, unit, factor, args.sliding_tolerance))
         if args.plots:
             from .analysis.figures import characteristics_figure, save_figure
             fig = characteristics_figure(item["slip"], item["force"], ch, mf=mf,
                                          slip_kind=kind, title=f"{item['source']} "
                                                                f"[{item['test']}]")
             stem = _safe(f"{Path(item['source']).stem}_{item['test']}")
-            print(f"wrote {save_figure(fig, args.plots / f'{stem}.png')}")
+            wrote.append(str(save_figure(fig, args.plots / f"{stem}.png")))
     if args.output:
         lines = ["# characteristic values (treadsim characterize); slip columns [deg|-]: deg "
                  "for slip_angle rows, plain numbers for slip_ratio rows; stiffness [N/rad|N] "
-                 "likewise; empty: not reached",
+                 "likewise; empty: not reached; peak_band_slip: the force is within "
+                 f"{_pct(args.sliding_tolerance)} of its peak from there on; sliding_estimate: "
+                 "full sliding of the brush, atan(3 |F_peak - F_0| / C) (may lie beyond "
+                 f"slip_end); zero-slip fit: {args.stiffness_fit}",
                  ", ".join(f"{n} [{un}]" if un else n for n, un in _CH_COLUMNS)]
         with_mf = [n for n, _ in _CH_COLUMNS]
         for row in rows:
             lines.append(", ".join(_cell(row.get(n)) for n in with_mf))
         _write_text(args.output, "\n".join(lines) + "\n")
-        print(f"wrote {args.output} ({len(rows)} curve(s))")
+        wrote.append(f"{args.output} ({len(rows)} curve(s))")
+    # the files are written: now the report (a closed stdout loses no result)
+    for line in report:
+        print(line)
+    for path in wrote:
+        print(f"wrote {path}")
     return EXIT_OK
+
+
+def _characteristics_line(item: dict[str, Any], ch: Any, mf: Any, unit: str, factor: float,
+                          tol: float) -> str:
+    """One line of ``characterize``: stiffness, offset, peak, near-peak band, full sliding."""
+    kind = item["slip_kind"]
+    band = ("- (still rising at the end)" if ch.peak_band_slip is None
+            else f"{ch.peak_band_slip * factor:.4g} {unit}")
+    formula = ("atan(3 (F_peak - F_0)/C)" if kind == "slip_angle"
+               else "s/(1 - s), s = 3 (F_peak - F_0)/C")
+    if ch.sliding_estimate is None:
+        sliding = f"not reached by any slip (brush estimate, {formula})"
+    else:
+        beyond = (f", beyond the sweep's {ch.sweep_end * factor:.4g} {unit}"
+                  if ch.sliding_beyond_sweep else "")
+        sliding = (f"{ch.sliding_estimate * factor:.4g} {unit} (brush estimate, "
+                   f"{formula}{beyond})")
+    text = (f"{item['source']} [{item['test']}]: {item['compound']}, stiffness "
+            f"{ch.stiffness:.5g} +- {ch.stiffness_stderr:.2g} "
+            f"{'N/rad' if kind == 'slip_angle' else 'N'}, offset {ch.offset:.3g} +- "
+            f"{ch.offset_stderr:.2g} N, peak {ch.peak_force:.5g} N at "
+            f"{ch.peak_slip * factor:.4g} {unit}, within {_pct(tol)} of peak from {band}, "
+            f"full sliding {sliding}")
+    if mf is not None:
+        text += (f"; Magic Formula B {mf.params.B:.4g} C {mf.params.C:.4g} D "
+                 f"{mf.params.D:.4g} E {mf.params.E:.4g} (RMS {mf.residual_rms:.3g} N)")
+    return text
+
+
+def _times(value: float | None, factor: float) -> float | None:
+    return None if value is None else value * factor
+
+
+def _pct(share: float) -> str:
+    return f"{100 * share:g} %"
 
 
 def _curves_of(paths: Sequence[Path], test: str | None) -> list[dict[str, Any]]:
@@ -327,29 +371,15 @@ def _compare_modalities(args: argparse.Namespace, alpha, kappa) -> None:
     if args.points < 2:
         raise TreadsimError(f"--points must be >= 2 (got {args.points})")
     cmp = _guard(lambda: compare_modalities(alpha, kappa, branch=args.branch, num=args.points))
-    print(f"alpha: {alpha.label} (shares from {alpha.shares_from or '-'}); kappa: "
-          f"{kappa.label} (shares from {kappa.shares_from or '-'})")
-    print(f"common theoretical slip {cmp.sigma[0]:.4g} .. {cmp.sigma[-1]:.4g} "
-          f"({cmp.sigma.size} points)")
-    header = (f"{'sigma':>8} {'Fy_alpha':>10} {'Fx_kappa':>10} {'stat_a':>7} {'stat_k':>7} "
-              f"{'ratio':>7} {'Vs_a':>7} {'Vs_k':>7}")
-    print(header + "   (forces N, shares -, slip speeds km/h)")
     rep = compare_modalities(alpha, kappa, branch=args.branch,
                              sigma=_report_sigmas(cmp.sigma))
-    for j in range(rep.sigma.size):
-        vals = [rep.sigma[j], rep.force_alpha[j], rep.force_kappa[j]]
-        shares = [None if v is None else v[j] for v in
-                  (rep.stationary_alpha, rep.stationary_kappa, rep.stationary_ratio)]
-        speeds = [None if v is None else v[j] * 3.6 for v in
-                  (rep.slip_speed_alpha, rep.slip_speed_kappa)]
-        print(f"{vals[0]:>8.4f} {vals[1]:>10.4g} {vals[2]:>10.4g} "
-              + " ".join(_fmt(v, 7, ".3f") for v in shares) + " "
-              + " ".join(_fmt(v, 7, ".3g") for v in speeds))
+    # every file first, then the table: a closed stdout (`| head`) loses no result
+    wrote = []
     if args.output:
         _write_columns(args.output, cmp.columns(),
                        comment=f"alpha: {alpha.label} (shares: {alpha.shares_from}); kappa: "
                                f"{kappa.label} (shares: {kappa.shares_from})")
-        print(f"wrote {args.output}")
+        wrote.append(args.output)
     if args.plots:
         from .analysis.figures import (
             modality_forces_figure,
@@ -360,7 +390,25 @@ def _compare_modalities(args: argparse.Namespace, alpha, kappa) -> None:
         for name, make in (("modality_forces", modality_forces_figure),
                            ("modality_shares", modality_shares_figure),
                            ("modality_ratio", modality_ratio_figure)):
-            print(f"wrote {save_figure(make(cmp), args.plots / f'{name}.png')}")
+            wrote.append(save_figure(make(cmp), args.plots / f"{name}.png"))
+    print(f"alpha: {alpha.label} (shares from {alpha.shares_from or '-'}); kappa: "
+          f"{kappa.label} (shares from {kappa.shares_from or '-'})")
+    print(f"common theoretical slip {_num(cmp.sigma[0], '.4g')} .. "
+          f"{_num(cmp.sigma[-1], '.4g')} ({cmp.sigma.size} points)")
+    header = (f"{'sigma':>8} {'Fy_alpha':>10} {'Fx_kappa':>10} {'stat_a':>7} {'stat_k':>7} "
+              f"{'ratio':>7} {'Vs_a':>7} {'Vs_k':>7}")
+    print(header + "   (forces N, shares -, slip speeds km/h)")
+    for j in range(rep.sigma.size):
+        vals = [rep.sigma[j], rep.force_alpha[j], rep.force_kappa[j]]
+        shares = [None if v is None else v[j] for v in
+                  (rep.stationary_alpha, rep.stationary_kappa, rep.stationary_ratio)]
+        speeds = [None if v is None else v[j] * 3.6 for v in
+                  (rep.slip_speed_alpha, rep.slip_speed_kappa)]
+        print(f"{_num(vals[0], '>8.4f')} {_num(vals[1], '>10.4g')} {_num(vals[2], '>10.4g')} "
+              + " ".join(_fmt(v, 7, ".3f") for v in shares) + " "
+              + " ".join(_fmt(v, 7, ".3g") for v in speeds))
+    for path in wrote:
+        print(f"wrote {path}")
 
 
 def _report_sigmas(sigma: np.ndarray) -> list[float]:
@@ -418,7 +466,7 @@ def _compare_rank(args: argparse.Namespace) -> int:
     rc = _guard(lambda: compare_rankings(x, y, x_label=f"{labels[0]} {args.by}",
                                          y_label=f"{labels[1]} {args.by}",
                                          descending=not args.ascending))
-    print(rc.table())
+    wrote = []
     if args.output:
         k = rc.correlation
         lines = [f"# ranking by {args.by}: Pearson r = {k.pearson_r:.4f} "
@@ -430,10 +478,14 @@ def _compare_rank(args: argparse.Namespace) -> int:
         for row in zip(rc.compounds, rc.x, rc.rank_x, rc.y, rc.rank_y, strict=True):
             lines.append(", ".join(_cell(v) for v in row))
         _write_text(args.output, "\n".join(lines) + "\n")
-        print(f"wrote {args.output}")
+        wrote.append(args.output)
     if args.plots:
         from .analysis.figures import ranking_figure, save_figure
-        print(f"wrote {save_figure(ranking_figure(rc), args.plots / f'ranking_{args.by}.png')}")
+        wrote.append(save_figure(ranking_figure(rc), args.plots / f"ranking_{args.by}.png"))
+    # the files are written: now the table (a closed stdout loses no result)
+    print(rc.table())
+    for path in wrote:
+        print(f"wrote {path}")
     return EXIT_OK
 
 
@@ -532,8 +584,16 @@ def _cell(v: Any) -> str:
     if v is None:
         return ""
     if isinstance(v, float | np.floating):
-        return "nan" if not math.isfinite(v) else f"{float(v):.10g}"
+        return "nan" if not math.isfinite(v) else f"{float(v) + 0.0:.10g}"   # no "-0"
     return str(v).replace(",", ";")
+
+
+def _num(v: float, spec: str) -> str:
+    """``format(v, spec)`` without a negative zero (-0.0 and values rounding to it)."""
+    text = format(float(v) + 0.0, spec)
+    if text.lstrip().startswith("-") and not any(ch in "123456789" for ch in text):
+        text = text.replace("-", " " if text.startswith(" ") else "", 1)
+    return text
 
 
 def _fmt(v: float | None, width: int, spec: str) -> str:

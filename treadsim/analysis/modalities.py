@@ -351,7 +351,7 @@ def compare_modalities(alpha: ModalityCurve, kappa: ModalityCurve, *,
         raise ValueError(f"the sweeps share no theoretical slip on the {branch} branch "
                          f"(alpha {lo_a:.4g}..{hi_a:.4g}, kappa {lo_k:.4g}..{hi_k:.4g})")
     if sigma is None:
-        grid = sign * np.linspace(lo, hi, int(num))
+        grid = sign * np.linspace(lo, hi, int(num)) + 0.0      # + 0.0: no -0 at sigma = 0
     else:
         grid = np.asarray(sigma, dtype=np.float64)
         g = sign * grid
