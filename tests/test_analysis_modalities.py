@@ -211,3 +211,43 @@ def test_modality_and_ranking_figures_draw_the_arrays():
     ax = ranking_figure(rc).axes[0]
     assert "rho = 0.800" in ax.get_legend().get_texts()[0].get_text()   # 1 - 6*2/(4*15)
     np.testing.assert_allclose(ax.lines[0].get_xdata(), [4, 3, 2, 1])
+
+
+def test_figures_name_the_curves_explain_full_sliding_and_use_the_run_dpi(tmp_path):
+    from matplotlib.image import imread
+
+    from treadsim import plots
+    from treadsim.analysis import curve_from_measured
+    from treadsim.analysis.figures import (
+        DPI,
+        full_sliding_sigma,
+        modality_ratio_figure,
+        modality_shares_figure,
+        save_figure,
+    )
+
+    data = Path(__file__).resolve().parents[1] / "examples" / "data"
+    alpha, kappa = (curve_from_measured(read_curve(data / f"tire_A_{k}.csv"))
+                    for k in ("alpha", "kappa"))
+    cmp = compare_modalities(alpha, kappa)
+    # each brush fit slides fully at 3 mu F_z / C (theta = C / (3 mu F_z), sigma = 1/theta)
+    for curve, kind in ((alpha, "alpha"), (kappa, "kappa")):
+        b = curve.brush
+        assert full_sliding_sigma(cmp, kind) == pytest.approx(3 * b.mu * b.fz / b.C, rel=1e-12)
+    # the ratio of the shares is 0 from the alpha fit's full sliding to the kappa fit's
+    # (its share is 1 - sigma / sigma_k there), undefined beyond
+    sa, sk = full_sliding_sigma(cmp, "alpha"), full_sliding_sigma(cmp, "kappa")
+    assert sa < sk < cmp.sigma[-1]                     # for these two fits
+    between = (cmp.sigma >= sa) & (cmp.sigma < sk)
+    np.testing.assert_array_equal(cmp.stationary_ratio[between], 0.0)
+    assert np.all(np.isnan(cmp.stationary_ratio[cmp.sigma >= sk]))
+    shares = modality_shares_figure(cmp)
+    assert "A tire alpha vs A tire kappa (4000 N, 60 km/h)" in shares.get_suptitle()
+    assert "brush fitted to each sweep" in shares.axes[0].get_title()
+    ratio = modality_ratio_figure(cmp)
+    notes = " ".join(t.get_text() for t in ratio.axes[1].texts)
+    assert f"beyond $\\sigma$ = {sa:.4g}" in notes and "undefined (0 / 0)" in notes
+    assert DPI == plots.DPI == 150
+    png = save_figure(shares, tmp_path / "s.png")
+    h, w = imread(png).shape[:2]
+    assert (w, h) == (round(6.4 * 150), round(4.6 * 150))      # figure inches x 150 dpi

@@ -319,3 +319,27 @@ def test_fitted_scenario_runs_without_colliding_with_the_base_run(tmp_path, caps
     assert main(["run", "fitted.toml", "--no-plots"]) == 0
     assert (tmp_path / "lat100-compound-A.h5").exists()
     assert (tmp_path / "lat100-compound-A-fitted.h5").exists()
+
+
+def test_ranking_plot_axes_carry_the_units_of_the_tables(tmp_path, capsys):
+    # characterize writes stiffness [N/rad|N]: N/rad for slip_angle rows
+    lab, road = tmp_path / "lab.csv", tmp_path / "road.csv"
+    assert main(["characterize", *(str(DATA / f"lat100_{c}_alpha.csv") for c in "ABCE"),
+                 "-o", str(lab), "--no-magic-formula"]) == 0
+    assert main(["characterize", *(str(DATA / f"tire_{c}_kappa.csv") for c in "ABCE"),
+                 "-o", str(road), "--no-magic-formula"]) == 0
+    capsys.readouterr()
+    assert main(["compare", "--rank", str(lab), str(road), "--labels", "LAT100,tire"]) == 0
+    out = capsys.readouterr().out
+    assert "LAT100 stiffness [N/rad]" in out and "tire stiffness [N]" in out
+    from treadsim.analysis.figures import ranking_figure
+    from treadsim.cli_analysis import _values_table
+
+    (x, xu), (y, yu) = _values_table(lab, "stiffness"), _values_table(road, "stiffness")
+    assert (xu, yu) == ("N/rad", "N")
+    from treadsim.analysis import compare_rankings
+
+    rc = compare_rankings(x, y, x_label="LAT100 stiffness [N/rad]", y_label="tire [N]")
+    fig = ranking_figure(rc, title="t", names=("LAT100", "tire"))
+    assert fig.axes[0].get_xlabel() == "LAT100 stiffness [N/rad]"
+    assert "compound (rank on LAT100 / rank on tire; 1 = largest)" in fig.axes[0].get_title()

@@ -203,9 +203,11 @@ def _characterize(args: argparse.Namespace) -> int:
         report.append(_characteristics_line(item, ch, mf, unit, factor, args.sliding_tolerance))
         if args.plots:
             from .analysis.figures import characteristics_figure, save_figure
+            title = (f"{Path(item['source']).name} [{item['test']}]: compound "
+                     f"{item['compound']}, {item['machine']}, {item['load']:g} N, "
+                     f"{item['speed'] * 3.6:.3g} km/h")
             fig = characteristics_figure(item["slip"], item["force"], ch, mf=mf,
-                                         slip_kind=kind, title=f"{item['source']} "
-                                                               f"[{item['test']}]")
+                                         slip_kind=kind, title=title)
             stem = _safe(f"{Path(item['source']).stem}_{item['test']}")
             wrote.append(str(save_figure(fig, args.plots / f"{stem}.png")))
     if args.output:
@@ -461,10 +463,12 @@ def _compare_rank(args: argparse.Namespace) -> int:
     if len(labels) != 2 or not all(labels):
         raise TreadsimError(f"--labels needs two names, e.g. LAT100,tire (got {args.labels!r})")
     lab_path, road_path = args.rank
-    x = _values_table(lab_path, args.by)
-    y = _values_table(road_path, args.by)
-    rc = _guard(lambda: compare_rankings(x, y, x_label=f"{labels[0]} {args.by}",
-                                         y_label=f"{labels[1]} {args.by}",
+    x, x_unit = _values_table(lab_path, args.by)
+    y, y_unit = _values_table(road_path, args.by)
+    x_se = _optional_column(lab_path, f"{args.by}_stderr", x)
+    y_se = _optional_column(road_path, f"{args.by}_stderr", y)
+    rc = _guard(lambda: compare_rankings(x, y, x_label=_label(labels[0], args.by, x_unit),
+                                         y_label=_label(labels[1], args.by, y_unit),
                                          descending=not args.ascending))
     wrote = []
     if args.output:
@@ -481,7 +485,13 @@ def _compare_rank(args: argparse.Namespace) -> int:
         wrote.append(args.output)
     if args.plots:
         from .analysis.figures import ranking_figure, save_figure
-        wrote.append(save_figure(ranking_figure(rc), args.plots / f"ranking_{args.by}.png"))
+        errs = {}
+        if x_se is not None and y_se is not None:
+            errs = {"x_err": [x_se[c] for c in rc.compounds],
+                    "y_err": [y_se[c] for c in rc.compounds]}
+        fig = ranking_figure(rc, title=f"compounds ranked by {args.by}: {labels[0]} vs "
+                                       f"{labels[1]}", names=(labels[0], labels[1]), **errs)
+        wrote.append(save_figure(fig, args.plots / f"ranking_{args.by}.png"))
     # the files are written: now the table (a closed stdout loses no result)
     print(rc.table())
     for path in wrote:
@@ -489,8 +499,30 @@ def _compare_rank(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _values_table(path: Path, column: str) -> dict[str, float]:
-    """compound -> value of ``column`` from a CSV file with a header (units in [...])."""
+def _optional_column(path: Path, column: str,
+                     like: dict[str, float]) -> dict[str, float] | None:
+    """``column`` of the table (e.g. ``stiffness_stderr``) for the compounds of ``like``,
+    or None if the table has no such column or a cell is not a finite number."""
+    try:
+        values, _ = _values_table(path, column)
+    except TreadsimError:
+        return None
+    return values if set(like) <= set(values) else None
+
+
+def _label(name: str, column: str, unit: str) -> str:
+    """``"LAT100 stiffness [N/rad]"`` (no brackets without a unit)."""
+    return f"{name} {column} [{unit}]" if unit else f"{name} {column}"
+
+
+def _values_table(path: Path, column: str) -> tuple[dict[str, float], str]:
+    """compound -> value of ``column`` from a CSV file with a header (units in [...]), and
+    the column's unit.
+
+    A unit with alternatives, ``[N/rad|N]`` as ``characterize`` writes it (the first for
+    slip_angle rows, the second for slip_ratio rows), is resolved by the table's ``slip``
+    column when all rows have the same kind of slip.
+    """
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
@@ -501,6 +533,8 @@ def _values_table(path: Path, column: str) -> dict[str, float]:
     if len(rows) < 2:
         raise TreadsimError(f"{path}: needs a header line and data rows")
     names = [c.split("[", 1)[0].strip() for c in rows[0]]
+    units = [c.split("[", 1)[1].rsplit("]", 1)[0].strip() if "[" in c else ""
+             for c in rows[0]]
     for need in ("compound", column):
         if need not in names:
             raise TreadsimError(f"{path}: no column {need!r} (header: "
@@ -520,7 +554,16 @@ def _values_table(path: Path, column: str) -> dict[str, float]:
         if name in out:
             raise TreadsimError(f"{path}: compound {name!r} appears twice")
         out[name] = value
-    return out
+    unit = units[iv]
+    if "|" in unit:
+        isl = names.index("slip") if "slip" in names else -1
+        kinds = {r[isl].strip() if 0 <= isl < len(r) else "" for r in rows[1:]}
+        choices = unit.split("|")
+        if kinds == {"slip_angle"}:
+            unit = choices[0]
+        elif kinds == {"slip_ratio"} and len(choices) > 1:
+            unit = choices[1]
+    return out, unit
 
 
 # --------------------------------------------------------------------------- helpers

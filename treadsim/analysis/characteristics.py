@@ -30,7 +30,8 @@ theoretical slip [-]) and the force ``F`` [N] of one sweep and returns
   still below ``mu F_z``, which makes it low; a stiffness biased low makes it high).
 * **sections** (seed Fig. 16, after Pacejka): *linear* from zero slip to where the force
   departs from the line by more than ``departure`` (relative to ``C s``; inside the window
-  of a curved fit, where its ``c_2 s|s|`` term reaches that share), *transitional*
+  of a curved fit whose ``c_2`` exceeds ``z`` standard errors, where its ``c_2 s|s|``
+  term reaches that share, ``s = departure C / |c_2|``), *transitional*
   from there to the near-peak band, *frictional* from there to the end of the sweep.
 
 Accuracy for the closed-form brush curve ``F = C s (1 - u + u^2/3)``, ``u = theta |s|``
@@ -280,8 +281,9 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
 
     # Linear section: from the window edge on, the last point within `departure` of the line.
     # Inside the window of a curved fit the fitted c_2 s|s| says where the line is left:
-    # |c_2| s^2 = departure C s at s = departure C / |c_2|.
-    inside = (departure * bc / abs(fit.curvature) if fit.curvature != 0.0 else math.inf)
+    # |c_2| s^2 = departure C s at s = departure C / |c_2| (if c_2 is more than noise).
+    significant = abs(fit.curvature) > z * fit.curvature_stderr and fit.curvature != 0.0
+    inside = departure * bc / abs(fit.curvature) if significant else math.inf
     line = bf0 + bc * bs
     with np.errstate(divide="ignore", invalid="ignore"):
         dep = np.abs(bf - line) / np.abs(bc * bs)
@@ -338,6 +340,7 @@ class _LineFit:
     points: int
     within_tolerance: bool
     curvature: float = 0.0      # c_2 of the curved fit [N per unit slip^2], 0 for a line
+    curvature_stderr: float = 0.0
 
 
 def _validated(slip: ArrayLike, force: ArrayLike, min_points: int) -> tuple[FloatArray, ...]:
@@ -447,4 +450,5 @@ def _line_fit(t: FloatArray, y: FloatArray, w: float, n: int, curved: bool) -> _
     return _LineFit(slope=float(b[1] / w), intercept=float(b[0]),
                     slope_stderr=float(np.sqrt(cov[1, 1]) / w),
                     intercept_stderr=float(np.sqrt(cov[0, 0])), window=float(w), points=n,
-                    within_tolerance=True, curvature=float(b[2] / w**2) if curved else 0.0)
+                    within_tolerance=True, curvature=float(b[2] / w**2) if curved else 0.0,
+                    curvature_stderr=float(np.sqrt(cov[2, 2]) / w**2) if curved else 0.0)
