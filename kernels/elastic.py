@@ -52,6 +52,11 @@ the tangent above; converged when ``max(|u'-u|, |v'-v|, |psi'-psi| 2a, |w'-w|) <
 (``|R| <= |R_old| (1 - 1e-4 lam)``, ``|R|^2 = sum R_r^2 + (R_psi/a)^2 + sum R_w^2`` [N]),
 else lam is halved (down to 1/64, which is accepted). The new bristle state is written to
 a second buffer that becomes the state when the step is committed (no copy per step).
+The first trial of a step is evaluated without the tangent: its proposal (and so the
+convergence test after it) is a chord step with the predictor's H, which differs from its
+own by the few bristles that changed between stick and slip. Every later evaluation has
+its own tangent.
+
 Cost: one pass over the bristles per evaluation, two per step in a transient (predictor,
 one Newton step; the consistent tangent converges quadratically) and one in a steady
 state. When the previous step needed a Newton step, the predictor is evaluated for the
@@ -209,34 +214,11 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
             c[i] = c_best[i] + g * (c_best[i] - c_best_before[i])
         args = (cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
                 row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
-                use_w, work, colq, sums, tot, hrr, ddy_col, carcass)
+                use_w, work, colq, sums, tot, hrr, cols, ddy_col, carcass)
         # a predictor that rarely converges at once needs the Newton sums alone
-        lean = fast and prev_iters >= 2
-        r = _evaluate(lean, c, *args)
-        _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio,
-                 params[P_DX], drive[n, D_DT], use_w)
-        lam = 1.0
-        iters = max_iter + 1
-        committable = not lean      # the last evaluation is the full one at c
-        for it in range(max_iter):
-            if _change(c, c_next, params[P_DX] * n_x, use_w) <= tol:
-                iters = it + 1
-                break
-            for i in range(n_c):
-                c_try[i] = c[i] + lam * (c_next[i] - c[i])
-            r_try = _evaluate(False, c_try, *args)
-            if r_try <= r * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
-                r = r_try
-                c[:] = c_try
-                _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio,
-                         params[P_DX], drive[n, D_DT], use_w)
-                lam = min(1.0, 2.0 * lam)
-                committable = True
-            else:
-                lam *= 0.5
-                committable = False
-        if not committable:
-            _evaluate(False, c, *args)
+        iters = _newton(c, c_next, c_try, c_old, fast and prev_iters >= 2, tol, max_iter,
+                        args, tot, hrr, x, y, work, colq, cols, carcass, ratio, params[P_DX],
+                        drive[n, D_DT], use_w)
         prev_iters = iters
         # commit: the bristles evaluated at c become the state
         cur_x, nxt_x = nxt_x, cur_x
@@ -252,6 +234,41 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
         ex[:, :] = cur_x
         ey[:, :] = cur_y
         sliding[:, :] = cur_s
+
+
+@njit(cache=True)
+def _newton(c, c_next, c_try, c_old, lean, tol, max_iter, args, tot, hrr, x, y, work, colq,
+            cols, carcass, ratio, dxc, dt, use_w):
+    """Damped Newton from the predictor c (module docstring); c becomes the accepted
+    iterate, evaluated in full (its bristles in the ``nxt`` buffers of ``args``), c_next
+    its proposal. The first trial is evaluated without the tangent (a chord step with the
+    predictor's). Returns the iterations used (max_iter + 1: not converged)."""
+    r = _evaluate(lean, True, c, *args)
+    _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio, dxc, dt,
+             use_w)
+    lam = 1.0
+    committable = not lean      # the last evaluation is the full one at c
+    for it in range(max_iter):
+        if _change(c, c_next, dxc * x.shape[0], use_w) <= tol:
+            if not committable:
+                _evaluate(False, False, c, *args)
+            return it + 1
+        for i in range(c.shape[0]):
+            c_try[i] = c[i] + lam * (c_next[i] - c[i])
+        r_try = _evaluate(False, it != 0, c_try, *args)
+        if r_try <= r * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
+            r = r_try
+            c[:] = c_try
+            _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio, dxc,
+                     dt, use_w)
+            lam = min(1.0, 2.0 * lam)
+            committable = True
+        else:
+            lam *= 0.5
+            committable = False
+    if not committable:
+        _evaluate(False, False, c, *args)
+    return max_iter + 1
 
 
 @njit(cache=True)
@@ -280,27 +297,32 @@ def _write_outputs(n, c, iters, tot, out, eout):
 
 
 @njit(cache=True, parallel=True)
-def _evaluate(lean, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
-              row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio, use_w,
-              work, colq, sums, tot, hrr, ddy_col, carcass):
-    """All bristles of step n under carcass c into the ``nxt`` buffers, rows in parallel.
+def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz,
+              entry, entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n,
+              c_old, ratio, use_w, work, colq, sums, tot, hrr, cols, ddy_col, carcass):
+    """All bristles of step n under carcass c into the ``nxt`` buffers, rows in parallel
+    (``lean``: the Newton sums alone, see :func:`_eval_row_radial`).
 
-    Fills ``tot`` (row sums added in row order), ``hrr`` (H of the rigid modes) and, with
-    a string, ``work`` and ``colq`` per cell. Returns the norm of the residual [N].
+    Fills ``tot`` (row sums added in row order) and, with a string, ``colq`` per cell;
+    ``with_tangent``: also the tangent, ``hrr`` (H of the rigid modes) and the string's
+    column tangents in ``cols`` (else they keep the last ones). Returns the norm of the
+    residual [N].
     """
     n_y, n_x = cur_x.shape
     _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
     if n_y * n_x >= PARALLEL_MIN_CELLS:
         for j in prange(n_y):
-            _row(j, lean, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
-                 entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n,
-                 c_old, ratio, use_w, work, colq, sums, ddy_col)
+            _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x,
+                 y, qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide,
+                 drive, n, c_old, ratio, use_w, work, colq, sums, ddy_col)
     else:   # small grids: a parallel launch per evaluation costs more than it saves
         for j in range(n_y):
-            _row(j, lean, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
-                 entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n,
-                 c_old, ratio, use_w, work, colq, sums, ddy_col)
-    _reduce_rows(sums, y, tot, hrr)
+            _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x,
+                 y, qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide,
+                 drive, n, c_old, ratio, use_w, work, colq, sums, ddy_col)
+    _reduce_rows(sums, y, tot, hrr, with_tangent)
+    if use_w and with_tangent:
+        _reduce_column_tangent(work, x, y, cols)
     return _residual_norm(c, c_old, tot, colq, carcass, ratio, params[P_DX], drive[n, D_DT],
                           use_w)
 
@@ -320,7 +342,7 @@ def _column_displacement(c, c_old, x, dxc, use_w, ddy_col):
 
 
 @njit(cache=True, inline="always")
-def _row(j, lean, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
+def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
          entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
          use_w, work, colq, sums, ddy_col):
     yj, a_j, entry_j = y[j], row_half_length[j], entry[j]
@@ -331,42 +353,44 @@ def _row(j, lean, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, ent
         if use_w:
             ddy_entry += c[S_W + entry_j] - _w_at(x[0], a_j, c[S_W:], x.shape[0],
                                                   params[P_DX], ratio)
-    if fast and lean:       # Newton sums only: no new state, no output sums
-        _radial(j, cur_x, cur_y, cur_s, None, k0, x, yj, qz, entry_j, entry_frac[j], a_j,
-                params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq, sums)
-    elif fast:
-        _radial(j, cur_x, cur_y, cur_s, (nxt_x, nxt_y, nxt_s), k0, x, yj, qz, entry_j,
-                entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry,
-                use_w, work, colq, sums)
-    elif use_w:
-        _eval_row(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
-                  entry_frac[j], a_j, params, friction, drive, n, ddx, ddy_col, ddy_entry,
-                  (work, colq), sums)
-    else:
-        _eval_row(j, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, yj, qz, entry_j,
-                  entry_frac[j], a_j, params, friction, drive, n, ddx, ddy_col, ddy_entry,
-                  None, sums)
+    nxt = (nxt_x, nxt_y, nxt_s)
+    if not fast:
+        _eval_row(j, cur_x, cur_y, cur_s, nxt, k0, x, yj, qz, entry_j, entry_frac[j], a_j,
+                  params, friction, drive, n, ddx, ddy_col, ddy_entry, (work, colq), sums)
+    elif lean:              # Newton sums only: no new state, no output sums
+        _radial(j, cur_x, cur_y, cur_s, None, sums, k0, x, yj, qz, entry_j, entry_frac[j],
+                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq,
+                sums)
+    elif with_tangent:
+        _radial(j, cur_x, cur_y, cur_s, nxt, sums, k0, x, yj, qz, entry_j, entry_frac[j],
+                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq,
+                sums)
+    else:                   # no tangent sums: the chord step reuses the last ones
+        _radial(j, cur_x, cur_y, cur_s, nxt, None, k0, x, yj, qz, entry_j, entry_frac[j],
+                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq,
+                sums)
 
 
 @njit(cache=True, inline="always")
-def _radial(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j, params, mu_slide,
-            drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq, sums):
+def _radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j, a_j, params,
+            mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq, sums):
     """:func:`_eval_row_radial` with the per-cell outputs of the string, or without
     (``cells`` None: compiled without them, so that the loop vectorises)."""
     if use_w:
-        _eval_row_radial(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j,
-                         params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, (work, colq),
-                         sums)
+        _eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j,
+                         a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry,
+                         (work, colq), sums)
     else:
-        _eval_row_radial(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j,
-                         params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, None, sums)
+        _eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j,
+                         a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, None, sums)
 
 
 @njit(cache=True)
-def _eval_row(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_j, frac_j, a_j,
-              params, friction, drive, n, ddx, ddy_col, ddy_entry, cells, sums):
+def _eval_row(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j, params, friction,
+              drive, n, ddx, ddy_col, ddy_entry, cells, sums):
     """Row j with the general contact law (:func:`update_bristle`); stick tangent."""
     n_x = ex.shape[1]
+    ex_n, ey_n, sl_n = nxt
     kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
     dxc, da = params[P_DX], params[P_DA]
     mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
@@ -386,7 +410,8 @@ def _eval_row(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_j, frac
             # the stored bristle leaves the contact (or is already outside)
             sums[j, R_OUT] += 0.5 * (kx * eox * eox + ky * eoy * eoy) * da
         if q <= 0.0 or i > entry_j:
-            _clear_cell(j, i, k, ex_n, ey_n, sl_n, cells)
+            _set_cell(cells, j, i, 0.0, 0.0, 0.0)
+            _clear_state(j, k, nxt)
             continue
         if i == entry_j:
             eox = 0.0
@@ -438,15 +463,6 @@ def _eval_row(j, ex, ey, sliding, ex_n, ey_n, sl_n, k0, x, yj, qz, entry_j, frac
 
 
 @njit(cache=True, inline="always")
-def _clear_cell(j, i, k, ex_n, ey_n, sl_n, cells):
-    """A cell without a bristle in contact: zero state, no force, no tangent."""
-    ex_n[j, k] = 0.0
-    ey_n[j, k] = 0.0
-    sl_n[j, k] = 0
-    _set_cell(cells, j, i, 0.0, 0.0, 0.0)
-
-
-@njit(cache=True, inline="always")
 def _set_cell(cells, j, i, g_xy, g_yy, q_y):
     """Per-cell outputs of the string, ``cells = (work, colq)``: G_xy dA, G_yy dA [N/m],
     tau_y dA [N]; nothing when ``cells`` is None (no string)."""
@@ -458,15 +474,16 @@ def _set_cell(cells, j, i, g_xy, g_yy, q_y):
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _eval_row_radial(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j, params,
-                     mu_slide, drive, n, ddx, ddy_col, ddy_entry, cells, sums):
+def _eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j, a_j,
+                     params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, cells, sums):
     """:func:`_eval_row` for the radial return (:func:`is_radial_return`): a sliding
     bristle is ``e = e_t mu q / (K |e_t|)``, ``v = (|e_t| - mu q / K) / h``, with the
     consistent tangent ``G = K r (I - e_t e_t^T / |e_t|^2)``, ``r = mu q / (K |e_t|)``
     (r = 1 and G = K I when stuck). Branch-free over the cells behind the entry cell so
     that the loop vectorises; the sums may be reassociated (they differ from
     :func:`_eval_row` by rounding). ``nxt = (ex, ey, sliding)`` of the new state, or None
-    for the Newton sums alone (F, M_z, tangent; no state and no output sums)."""
+    for the Newton sums alone (F, M_z, tangent; no state and no output sums); ``tangent``
+(any array) to accumulate the tangent sums, or None without them."""
     n_x = ex.shape[1]
     k, dxc, da = params[P_KY], params[P_DX], params[P_DA]
     inv_k = 1.0 / k
@@ -506,12 +523,13 @@ def _eval_row_radial(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_
             g_xx = r - a * etx * etx
             g_xy = -a * etx * ety
             g_yy = r - a * ety * ety
-            gxx += g_xx
-            gxy += g_xy
-            gxy_x += g_xy * x[i]
-            gyy += g_yy
-            gyy_x += g_yy * x[i]
-            gyy_xx += g_yy * x[i] * x[i]
+            if tangent is not None:
+                gxx += g_xx
+                gxy += g_xy
+                gxy_x += g_xy * x[i]
+                gyy += g_yy
+                gyy_x += g_yy * x[i]
+                gyy_xx += g_yy * x[i] * x[i]
             _set_cell(cells, j, i, k * g_xy * da, k * g_yy * da, k * eny * da)
             if nxt is not None:
                 ex_n, ey_n, sl_n = nxt
@@ -601,15 +619,19 @@ def _clear_state(j, s, nxt):
 
 
 @njit(cache=True)
-def _reduce_rows(sums, y, tot, hrr):
-    """Totals over rows in the order 0..n_y-1 and H of the rigid modes (module docstring)."""
+def _reduce_rows(sums, y, tot, hrr, with_tangent):
+    """Totals over rows in the order 0..n_y-1 and (``with_tangent``) H of the rigid modes
+    (module docstring)."""
     for col in range(N_SUMS):
         tot[col] = 0.0
-    for m in range(N_H):
-        hrr[m] = 0.0
     for j in range(sums.shape[0]):
         for col in range(N_SUMS):
             tot[col] += sums[j, col]
+    if not with_tangent:
+        return
+    for m in range(N_H):
+        hrr[m] = 0.0
+    for j in range(sums.shape[0]):
         yj = y[j]
         hrr[H_UP] += -yj * sums[j, R_GXX] + sums[j, R_GXY_X]
         hrr[H_VP] += -yj * sums[j, R_GXY] + sums[j, R_GYY_X]
@@ -691,14 +713,10 @@ def _reduce_string(c, b, s, x, y, work, colq, cols, carcass, ratio, dxc):
     n_x = x.shape[0]
     tension = carcass[C_TENSION]
     for i in range(n_x):
-        q = gxy = gyy = ygxy = 0.0
+        q = 0.0
         for j in range(n_y):
             q += colq[j, i]
-            gxy += work[j, i, 0]
-            gyy += work[j, i, 1]
-            ygxy += y[j] * work[j, i, 0]
-        cols[i, Q_COL], cols[i, GXY_COL], cols[i, K_COL] = q, gxy, gyy
-        cols[i, P_COL] = x[i] * gyy - ygxy
+        cols[i, Q_COL] = q
     w = c[S_W:]
     for i in range(n_x):
         p_u, p_v, p_p = cols[i, GXY_COL], cols[i, K_COL], cols[i, P_COL]
@@ -724,6 +742,21 @@ def _reduce_string(c, b, s, x, y, work, colq, cols, carcass, ratio, dxc):
         for m in range(3):
             for i in range(n_x):
                 s[a, m] -= cols[i, p_cols[a]] * cols[i, z_cols[m]]
+
+
+@njit(cache=True)
+def _reduce_column_tangent(work, x, y, cols):
+    """The string's column coupling P from the per-cell tangents: sum_j G_xy dA, the
+    column stiffness K_i = sum_j G_yy dA and x_i K_i - sum_j y_j G_xy dA."""
+    n_y = work.shape[0]
+    for i in range(x.shape[0]):
+        gxy = gyy = ygxy = 0.0
+        for j in range(n_y):
+            gxy += work[j, i, 0]
+            gyy += work[j, i, 1]
+            ygxy += y[j] * work[j, i, 0]
+        cols[i, GXY_COL], cols[i, K_COL] = gxy, gyy
+        cols[i, P_COL] = x[i] * gyy - ygxy
 
 
 @njit(cache=True)

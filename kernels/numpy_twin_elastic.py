@@ -206,8 +206,8 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
             ev["r"] = math.sqrt(r2)
             return ev
 
-        def propose(c, ev):
-            return newton_proposal(c, c_old, ev, carcass, ratio, dxc, dt, use_w)
+        def propose(c, ev, tangent_ev):
+            return newton_proposal(c, c_old, ev, tangent_ev, carcass, ratio, dxc, dt, use_w)
 
         def change(c, c_next):
             d = max(abs(c_next[S_U] - c[S_U]), abs(c_next[S_V] - c[S_V]),
@@ -217,7 +217,8 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
         g = 1.0 if n > 0 else 0.0      # predictor, as the kernel
         c = c_best + g * (c_best - c_best_before)
         ev = evaluate(c)
-        c_next = propose(c, ev)
+        tangent_ev = ev                # the first trial keeps the predictor's tangent
+        c_next = propose(c, ev, tangent_ev)
         lam, iters, last = 1.0, max_iter + 1, ev
         for it in range(max_iter):
             if change(c, c_next) <= tol:
@@ -226,9 +227,11 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
             c_try = c + lam * (c_next - c)
             trial = evaluate(c_try)
             last = trial
+            if it != 0:
+                tangent_ev = trial
             if trial["r"] <= ev["r"] * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
                 c, ev = c_try, trial
-                c_next = propose(c, ev)
+                c_next = propose(c, ev, tangent_ev)
                 lam = min(1.0, 2.0 * lam)
             else:
                 lam *= 0.5
@@ -259,10 +262,11 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
         eout[n, E_CARCASS_WORK] = np.sum(tx * ddx + ty * ddy) * da
 
 
-def newton_proposal(c, c_old, ev, carcass, ratio, dxc, dt, use_w):
+def newton_proposal(c, c_old, ev, tangent_ev, carcass, ratio, dxc, dt, use_w):
     """Twin of the kernel's Newton proposal: ``(A + H) c' = F + H c + D c_old`` with w
-    eliminated by tridiagonal solves; a rigid mode stays 0. Returns c'."""
-    hrr = ev["hrr"]
+    eliminated by tridiagonal solves; a rigid mode stays 0. F and q from ``ev``, the
+    tangent H from ``tangent_ev``. Returns c'."""
+    hrr = tangent_ev["hrr"]
     s = np.array([[hrr["uu"], hrr["uv"], hrr["up"]],
                   [hrr["uv"], hrr["vv"], hrr["vp"]],
                   [hrr["up"], hrr["vp"], hrr["pp"]]])
@@ -272,15 +276,16 @@ def newton_proposal(c, c_old, ev, carcass, ratio, dxc, dt, use_w):
     b = np.array([ev["fx"], ev["fy"], ev["mz"]]) + s @ c_r + damp * c_old[:S_W]
     s = s + np.diag(stiff + damp)
     if use_w:
-        p = np.stack([ev["gxy_col"], ev["k_col"], ev["p_col"]], axis=1)      # (n_x, 3)
+        k_col = tangent_ev["k_col"]
+        p = np.stack([tangent_ev["gxy_col"], k_col, tangent_ev["p_col"]], axis=1)  # (n_x, 3)
         b = b + p.T @ w
         st = carcass[C_TENSION] / dxc
         n_x = w.shape[0]
         off = np.full(n_x, -st)
-        diag = 2.0 * st + carcass[C_FOUNDATION] * dxc + ev["k_col"]
+        diag = 2.0 * st + carcass[C_FOUNDATION] * dxc + k_col
         diag[0] -= st * ratio
         diag[-1] -= st * ratio
-        z0 = _thomas(off, diag, off, ev["q_col"] + p @ c_r + ev["k_col"] * w)
+        z0 = _thomas(off, diag, off, ev["q_col"] + p @ c_r + k_col * w)
         z = np.stack([_thomas(off, diag, off, p[:, m].copy()) for m in range(3)], axis=1)
         s = s - p.T @ z
         b = b - p.T @ z0
