@@ -35,7 +35,7 @@ from .magic_formula import (
     initial_guess,
     magic_formula,
 )
-from .measured import MIN_POINTS, MeasuredCurve, read_curve, sidecar_path
+from .measured import MIN_POINTS, MeasuredCurve, machine_kind, read_curve, sidecar_path
 from .modalities import (
     BrushFit,
     EqualSlipSpeed,
@@ -52,7 +52,7 @@ from .modalities import (
 from .ranking import Correlation, RankComparison, compare_rankings, correlate, rank
 
 __all__ = [
-    "MeasuredCurve", "read_curve", "sidecar_path", "MIN_POINTS",
+    "MeasuredCurve", "read_curve", "sidecar_path", "machine_kind", "MIN_POINTS",
     "Characteristics", "Section", "characterize",
     "MagicFormula", "MagicFormulaFit", "magic_formula", "fit_magic_formula",
     "initial_guess", "PARAMETERS",

@@ -69,9 +69,10 @@ def fit_figure(fit: FitResult) -> Figure:
         top, bottom = axes[0, j], axes[1, j]
         top.plot(x, c.measured, "o", ms=2.5, color="0.45", label="data")
         top.plot(x, c.model, "-", color=_ALPHA, lw=1.6, label=f"fit ({fit.method})")
-        top.set_ylabel(f"{c.curve.force_name} [N]")
-        top.set_title(f"{c.curve.source.name}: {c.curve.compound}, {c.curve.load:g} N, "
-                      f"{c.curve.speed * 3.6:.3g} km/h", fontsize=9)
+        top.set_ylabel(f"${c.curve.force_name[0]}_{c.curve.force_name[1]}$ [N]")
+        top.set_title(f"{c.curve.source.name}: compound {c.curve.compound}, "
+                      f"{c.curve.machine}, {c.curve.load:g} N, {c.curve.speed * 3.6:.3g} km/h",
+                      fontsize=9)
         top.grid(alpha=0.3)
         if j == 0:
             lines = [f"{p.name} = {p.text()}" for p in fit.params]
