@@ -5,6 +5,7 @@ Results are built by hand from the closed-form brush model, compound A of the se
 """
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -333,6 +334,20 @@ def test_slip_speed_map(tmp_path):
     assert path.read_bytes().startswith(PNG)
     with pytest.raises(ValueError):
         plots.slip_speed_figure(x, y, vs[:, :-1])
+
+
+def test_slip_speed_of_one_row_is_a_profile():
+    """One row (closed form): |v_s| in km/h and its direction along x, no fake y axis.
+    v_s = (0.3, -0.4) m/s everywhere: 0.5 m/s = 1.8 km/h at atan2(-0.4, 0.3) = -53.13 deg."""
+    x = np.linspace(-3e-3, 3e-3, 7)
+    vs = np.zeros((1, x.size, 2))
+    vs[0, :, 0], vs[0, :, 1] = 0.3, -0.4
+    fig = plots.slip_speed_figure(x, [0.0], vs, "cf")
+    speed, direction = (ax.get_lines()[0] for ax in fig.axes)
+    np.testing.assert_allclose(speed.get_xdata(), x * 1e3)
+    np.testing.assert_allclose(speed.get_ydata(), 1.8)
+    np.testing.assert_allclose(direction.get_ydata(), math.degrees(math.atan2(-0.4, 0.3)))
+    assert len(fig.axes) == 2                       # no colour bar
 
 
 # --------------------------------------------------------------------------- files

@@ -576,6 +576,8 @@ def slip_speed_figure(x: ArrayLike, y: ArrayLike, vs: ArrayLike, title: str = ""
     if v.shape != (ym.size, xm.size, 2):
         raise ValueError(f"vs has shape {v.shape}, expected {(ym.size, xm.size, 2)}")
     speed = np.hypot(v[..., 0], v[..., 1])
+    if ym.size == 1:
+        return _slip_speed_profile(xm, v[0], speed[0], title)
     width = float(np.ptp(xm)) / 10 if xm.size > 1 else 1.0   # of a single cell [mm]
     xe, ye = _edges(xm, width), _edges(ym, width)
     fig = _map_figure(xe, ye)
@@ -594,6 +596,26 @@ def slip_speed_figure(x: ArrayLike, y: ArrayLike, vs: ArrayLike, title: str = ""
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_title(title or "slip speed")
+    return fig
+
+
+def _slip_speed_profile(xm: NDArray[np.float64], v: NDArray[np.float64],
+                        speed: NDArray[np.float64], title: str) -> Figure:
+    """One row (the same across the width): slip speed [km/h] and its direction
+    ``atan2(v_y, v_x)`` [deg] along x [mm]; ``v`` (n_x, 2) [m/s], ``speed`` (n_x,)."""
+    fig = Figure(figsize=(7.0, 5.0), layout="constrained")
+    ax_s, ax_d = fig.subplots(2, 1, sharex=True)
+    ax_s.plot(xm, speed * 3.6, "-o", ms=3, color="C3")
+    ax_s.set_ylabel("slip speed $|v_s|$ [km/h]")
+    ax_s.set_ylim(bottom=0.0)
+    moving = speed > 0
+    ax_d.plot(xm[moving], np.degrees(np.arctan2(v[moving, 1], v[moving, 0])), "-o", ms=3,
+              color="C0")
+    ax_d.set_ylabel("direction of $v_s$ [deg]")
+    ax_d.set_xlabel("x [mm]  (rolling direction, leading edge +a on the right)")
+    for ax in (ax_s, ax_d):
+        ax.grid(True, alpha=0.4)
+    fig.suptitle(f"{title or 'slip speed'}\none row, the same across the width")
     return fig
 
 
