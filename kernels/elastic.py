@@ -202,6 +202,7 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     sums = np.zeros((n_y, N_SUMS))
     tot = np.zeros(N_SUMS)
     hrr = np.zeros(N_H)
+    lin = np.zeros((3, 4))
     cols = np.zeros((n_x, N_COLS))
     cur_x, cur_y, cur_s = ex, ey, sliding
     nxt_x, nxt_y, nxt_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
@@ -217,8 +218,8 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
                 use_w, work, colq, sums, tot, hrr, cols, ddy_col, carcass)
         # a predictor that rarely converges at once needs the Newton sums alone
         iters = _newton(c, c_next, c_try, c_old, fast and prev_iters >= 2, tol, max_iter,
-                        args, tot, hrr, x, y, work, colq, cols, carcass, ratio, params[P_DX],
-                        drive[n, D_DT], use_w)
+                        args, tot, hrr, lin, x, y, work, colq, cols, carcass, ratio,
+                        params[P_DX], drive[n, D_DT], use_w)
         prev_iters = iters
         # commit: the bristles evaluated at c become the state
         cur_x, nxt_x = nxt_x, cur_x
@@ -237,14 +238,14 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
 
 
 @njit(cache=True)
-def _newton(c, c_next, c_try, c_old, lean, tol, max_iter, args, tot, hrr, x, y, work, colq,
-            cols, carcass, ratio, dxc, dt, use_w):
+def _newton(c, c_next, c_try, c_old, lean, tol, max_iter, args, tot, hrr, lin, x, y, work,
+            colq, cols, carcass, ratio, dxc, dt, use_w):
     """Damped Newton from the predictor c (module docstring); c becomes the accepted
     iterate, evaluated in full (its bristles in the ``nxt`` buffers of ``args``), c_next
     its proposal. The first trial is evaluated without the tangent (a chord step with the
     predictor's). Returns the iterations used (max_iter + 1: not converged)."""
     r = _evaluate(lean, True, c, *args)
-    _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio, dxc, dt,
+    _propose(c, c_old, c_next, tot, hrr, lin, x, y, work, colq, cols, carcass, ratio, dxc, dt,
              use_w)
     lam = 1.0
     committable = not lean      # the last evaluation is the full one at c
@@ -259,8 +260,8 @@ def _newton(c, c_next, c_try, c_old, lean, tol, max_iter, args, tot, hrr, x, y, 
         if r_try <= r * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
             r = r_try
             c[:] = c_try
-            _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio, dxc,
-                     dt, use_w)
+            _propose(c, c_old, c_next, tot, hrr, lin, x, y, work, colq, cols, carcass, ratio,
+                     dxc, dt, use_w)
             lam = min(1.0, 2.0 * lam)
             committable = True
         else:
@@ -512,9 +513,10 @@ def _eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, f
             bound = (mu_restick if sliding[j, s] == 1 else mu_stick) * qk
             slides = inside and e2 > bound * bound
             emag = math.sqrt(e2)
+            inv_e = 1.0 / emag
             lim = mu_slide * qk
-            r = lim / emag if slides else (1.0 if inside else 0.0)
-            a = r / e2 if slides else 0.0          # G / K = r I - a e_t e_t^T
+            r = lim * inv_e if slides else (1.0 if inside else 0.0)
+            a = r * inv_e * inv_e if slides else 0.0   # G / K = r I - a e_t e_t^T
             enx = etx * r
             eny = ety * r
             fx += enx
@@ -671,24 +673,23 @@ def _residual_norm(c, c_old, tot, colq, carcass, ratio, dxc, dt, use_w):
 
 
 @njit(cache=True)
-def _propose(c, c_old, c_next, tot, hrr, x, y, work, colq, cols, carcass, ratio, dxc, dt,
-             use_w):
-    """Newton proposal c' from the tangent of the last evaluation (module docstring)."""
-    damp = np.array([carcass[C_DX], carcass[C_DY], carcass[C_DPSI]]) / dt
-    stiff = np.array([carcass[C_KX], carcass[C_KY], carcass[C_KPSI]])
-    s = np.empty((3, 3))
+def _propose(c, c_old, c_next, tot, hrr, lin, x, y, work, colq, cols, carcass, ratio, dxc,
+             dt, use_w):
+    """Newton proposal c' from the tangent of the last evaluation (module docstring);
+    ``lin`` (3, 4) holds the 3 x 3 system and its right-hand side."""
+    s, b = lin[:, :3], lin[:, 3]
     s[0, 0], s[0, 1], s[0, 2] = hrr[H_UU], hrr[H_UV], hrr[H_UP]
     s[1, 0], s[1, 1], s[1, 2] = hrr[H_UV], hrr[H_VV], hrr[H_VP]
     s[2, 0], s[2, 1], s[2, 2] = hrr[H_UP], hrr[H_VP], hrr[H_PP]
-    b = np.empty(3)
-    for a in range(3):
+    for a in range(3):        # modes u, v, psi: stiffness C_KX + a, damping C_DX + a
+        damp = carcass[C_DX + a] / dt
         b[a] = (tot[R_FX + a] + s[a, 0] * c[S_U] + s[a, 1] * c[S_V] + s[a, 2] * c[S_PSI]
-                + damp[a] * c_old[S_U + a])
-        s[a, a] += stiff[a] + damp[a]
+                + damp * c_old[S_U + a])
+        s[a, a] += carcass[C_KX + a] + damp
     if use_w:
         _reduce_string(c, b, s, x, y, work, colq, cols, carcass, ratio, dxc)
     for a in range(3):
-        if not stiff[a] > 0.0:          # a rigid mode stays 0
+        if not carcass[C_KX + a] > 0.0:      # a rigid mode stays 0
             for m in range(3):
                 s[a, m] = 0.0
                 s[m, a] = 0.0
