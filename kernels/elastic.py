@@ -355,35 +355,37 @@ def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0,
             ddy_entry += c[S_W + entry_j] - _w_at(x[0], a_j, c[S_W:], x.shape[0],
                                                   params[P_DX], ratio)
     nxt = (nxt_x, nxt_y, nxt_s)
+    ddy_lin = (c[S_V] - c_old[S_V] - c_old[S_PSI] * params[P_DX], c[S_PSI] - c_old[S_PSI])
     if not fast:
         _eval_row(j, cur_x, cur_y, cur_s, nxt, k0, x, yj, qz, entry_j, entry_frac[j], a_j,
                   params, friction, drive, n, ddx, ddy_col, ddy_entry, (work, colq), sums)
     elif lean:              # Newton sums only: no new state, no output sums
         _radial(j, cur_x, cur_y, cur_s, None, sums, k0, x, yj, qz, entry_j, entry_frac[j],
-                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq,
-                sums)
+                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, use_w, work,
+                colq, sums)
     elif with_tangent:
         _radial(j, cur_x, cur_y, cur_s, nxt, sums, k0, x, yj, qz, entry_j, entry_frac[j],
-                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq,
-                sums)
+                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, use_w, work,
+                colq, sums)
     else:                   # no tangent sums: the chord step reuses the last ones
         _radial(j, cur_x, cur_y, cur_s, nxt, None, k0, x, yj, qz, entry_j, entry_frac[j],
-                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq,
-                sums)
+                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, use_w, work,
+                colq, sums)
 
 
 @njit(cache=True, inline="always")
 def _radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j, a_j, params,
-            mu_slide, drive, n, ddx, ddy_col, ddy_entry, use_w, work, colq, sums):
+            mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, use_w, work, colq, sums):
     """:func:`_eval_row_radial` with the per-cell outputs of the string, or without
     (``cells`` None: compiled without them, so that the loop vectorises)."""
     if use_w:
         _eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j,
-                         a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry,
+                         a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry,
                          (work, colq), sums)
     else:
         _eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j,
-                         a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, None, sums)
+                         a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry,
+                         None, sums)
 
 
 @njit(cache=True)
@@ -476,7 +478,8 @@ def _set_cell(cells, j, i, g_xy, g_yy, q_y):
 
 @njit(cache=True, fastmath=FASTMATH)
 def _eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j, a_j,
-                     params, mu_slide, drive, n, ddx, ddy_col, ddy_entry, cells, sums):
+                     params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, cells,
+                     sums):
     """:func:`_eval_row` for the radial return (:func:`is_radial_return`): a sliding
     bristle is ``e = e_t mu q / (K |e_t|)``, ``v = (|e_t| - mu q / K) / h``, with the
     consistent tangent ``G = K r (I - e_t e_t^T / |e_t|^2)``, ``r = mu q / (K |e_t|)``
@@ -541,11 +544,14 @@ def _eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, f
                 stick += 1.0 if (inside and not slides) else 0.0
                 loaded += 1.0 if inside else 0.0
                 power += (lim * (emag - lim)) if slides else 0.0
-                wrk += eny * ddy
+                if cells is not None:       # else from the sums below
+                    wrk += eny * ddy
                 outflow += 0.0 if inside else (eox * eox + eoy * eoy)
                 stored += enx * enx + eny * eny
     # tau = K e: the slip power -sum tau . V_s dA from the sums (V_s,x is the row's)
     inp = vsx * fx + vsy0 * fy - spin * mzx
+    if cells is None:   # no string: dd_y = (v - v0 - psi0 dx) + (psi - psi0) x_i, linear
+        wrk = ddy_lin[0] * fy + ddy_lin[1] * mzx
     wrk += ddx * fx
     power *= k / dt
     mz = mzx - yj * fx
