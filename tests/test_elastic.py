@@ -174,3 +174,46 @@ def test_sliding_tangent_equals_finite_differences():
                                atol=1e-5 * k)
     assert np.all(g_xx[~slide] == k) and np.all(g_yy[~slide] == k)
     assert np.all(g_xy[~slide] == 0.0)
+
+
+@pytest.mark.parametrize("law", ["coulomb", "exponential"])
+def test_elastic_thread_count_gives_bitwise_identical_results(law):
+    """Rows are evaluated in parallel above PARALLEL_MIN_CELLS and summed in row order: the
+    same numbers for any thread count (radial-return and general contact law)."""
+    import numba
+    from treadsim_kernels import advance_elastic
+    from treadsim_kernels import layout as L
+    from treadsim_kernels.elastic import PARALLEL_MIN_CELLS
+
+    n_x, n_y, a, b = 100, 50, 3.7e-3, 9e-3
+    assert n_x * n_y >= PARALLEL_MIN_CELLS
+    dx, dy = 2 * a / n_x, 2 * b / n_y
+    x = -a + (np.arange(n_x) + 0.5) * dx
+    y = -b + (np.arange(n_y) + 0.5) * dy
+    qz = np.tile(1 - (x / a) ** 2, (n_y, 1)) * 7e5
+    params = np.zeros(L.N_PARAMS)
+    params[[L.P_KX, L.P_KY, L.P_DX, L.P_DA, L.P_MU_STICK, L.P_MU_RESTICK]] = (
+        4.2e8, 4.2e8, dx, dx * dy, 1.2, 1.2)
+    if law == "coulomb":
+        friction = np.array([L.F_COULOMB, 1.2])
+    else:
+        friction = np.array([L.F_EXPONENTIAL, 1.2, 0.6, 0.5, 1.0])
+        params[[L.P_CX, L.P_CY]] = 2e6
+    car = np.zeros(L.N_CARCASS)
+    car[[L.C_KX, L.C_KY, L.C_KPSI, L.C_TENSION, L.C_FOUNDATION]] = 1.9e5, 1.9e5, 20.8, 40, 2e6
+    car[L.C_TOL], car[L.C_MAX_ITER] = 1e-12, 50
+    drive = np.tile([0.0, -0.18, -10.0, dx / 1.0, 1.0], (60, 1))
+    results = []
+    for threads in (1, 2, 1):
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        ex, ey = np.zeros((n_y, n_x)), np.zeros((n_y, n_x))
+        sliding, cstate = np.zeros((n_y, n_x), np.uint8), np.zeros(L.S_W + n_x)
+        out, eout = np.empty((60, L.N_OUT)), np.empty((60, L.N_EOUT))
+        advance_elastic(ex, ey, sliding, 0, x, y, qz, np.full(n_y, n_x - 1),
+                        np.full(n_y, 0.5), np.full(n_y, a), params, friction, car, cstate,
+                        drive, np.zeros((n_y, n_x, 4)), np.zeros((n_y, n_x)),
+                        np.zeros((n_y, 12)), np.zeros((n_x, 8)), out, eout)
+        results.append(np.concatenate([out.ravel(), eout.ravel(), ex.ravel(), cstate]))
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert np.all(np.isfinite(results[0])) and np.max(results[0][:60 * L.N_OUT]) > 0
+    assert all(np.array_equal(results[0], r) for r in results[1:])
