@@ -154,12 +154,7 @@ def _advance_row(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params, 
             fx += tx
             fy += ty
             mz += x[i] * ty - yj * tx
-        row_out[n, j, O_FX] = fx * da
-        row_out[n, j, O_FY] = fy * da
-        row_out[n, j, O_MZ] = mz * da
-        row_out[n, j, O_STICK_AREA] = stick * da
-        row_out[n, j, O_LOADED_AREA] = loaded * da
-        row_out[n, j, O_POWER] = power * da
+        _store_row(row_out, n, j, fx, fy, mz, stick, loaded, power, da)
 
 
 @njit(cache=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
@@ -182,10 +177,7 @@ def _advance_row_coulomb(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, 
         fx = fy = mz = stick = loaded = power = 0.0
         # cells behind the entry cell, in two contiguous runs of the ring buffer
         for seg in range(2):
-            lo = 0 if seg == 0 else n_x - k0
-            hi = n_x - k0 if seg == 0 else n_x
-            off = k0 if seg == 0 else k0 - n_x
-            hi = min(hi, entry_j)
+            lo, hi, off = ring_run(seg, k0, n_x, entry_j)
             for i in range(lo, hi):
                 s = i + off
                 qk = qz[j, i] * qscale
@@ -216,19 +208,10 @@ def _advance_row_coulomb(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, 
                 power += (lim * (emag - lim)) if (slides and inside) else 0.0
         mz -= yj * fx
         power *= k / dt
-        # cells in front of the entry cell carry no bristle in contact
-        for i in range(max(entry_j + 1, 0), n_x):
-            s = i + k0
-            if s >= n_x:
-                s -= n_x
-            ex[j, s] = 0.0
-            ey[j, s] = 0.0
-            sliding[j, s] = 0
+        _clear_front(ex, ey, sliding, j, entry_j, k0)
         if entry_j >= 0:                # the entering bristle: general path, part step
             i = entry_j
-            s = i + k0
-            if s >= n_x:
-                s -= n_x
+            s = (i + k0) % n_x
             q = qz[j, i] * drive[n, D_QSCALE]
             if q > 0.0:
                 h = frac_j * dt
@@ -257,12 +240,41 @@ def _advance_row_coulomb(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, 
                 ex[j, s] = 0.0
                 ey[j, s] = 0.0
                 sliding[j, s] = 0
-        row_out[n, j, O_FX] = fx * da
-        row_out[n, j, O_FY] = fy * da
-        row_out[n, j, O_MZ] = mz * da
-        row_out[n, j, O_STICK_AREA] = stick * da
-        row_out[n, j, O_LOADED_AREA] = loaded * da
-        row_out[n, j, O_POWER] = power * da
+        _store_row(row_out, n, j, fx, fy, mz, stick, loaded, power, da)
+
+
+@njit(cache=True, inline="always")
+def ring_run(seg, k0, n_x, entry_j):
+    """Cells ``lo <= i < hi`` behind the entry cell that are stored contiguously at
+    ``i + off`` in the ring buffer of phase k0: run ``seg`` 0 (before the wrap) or 1."""
+    lo = 0 if seg == 0 else n_x - k0
+    hi = n_x - k0 if seg == 0 else n_x
+    off = k0 if seg == 0 else k0 - n_x
+    return lo, min(hi, entry_j), off
+
+
+@njit(cache=True, inline="always")
+def _clear_front(ex, ey, sliding, j, entry_j, k0):
+    """Cells of row j in front of its entry cell carry no bristle in contact."""
+    n_x = ex.shape[1]
+    for i in range(max(entry_j + 1, 0), n_x):
+        s = i + k0
+        if s >= n_x:
+            s -= n_x
+        ex[j, s] = 0.0
+        ey[j, s] = 0.0
+        sliding[j, s] = 0
+
+
+@njit(cache=True, inline="always")
+def _store_row(row_out, n, j, fx, fy, mz, stick, loaded, power, da):
+    """Row j's sums after step n, per cell -> per area (times dA)."""
+    row_out[n, j, O_FX] = fx * da
+    row_out[n, j, O_FY] = fy * da
+    row_out[n, j, O_MZ] = mz * da
+    row_out[n, j, O_STICK_AREA] = stick * da
+    row_out[n, j, O_LOADED_AREA] = loaded * da
+    row_out[n, j, O_POWER] = power * da
 
 
 SOLVE = 2
@@ -295,10 +307,7 @@ def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j
         d_slide = k * dt + c
         fx = fy = mz = stick = loaded = power = 0.0
         for seg in range(2):
-            lo = 0 if seg == 0 else n_x - k0
-            hi = n_x - k0 if seg == 0 else n_x
-            off = k0 if seg == 0 else k0 - n_x
-            hi = min(hi, entry_j)
+            lo, hi, off = ring_run(seg, k0, n_x, entry_j)
             if hi <= lo:
                 continue
             exs, eys, sls = ex_j[lo + off:hi + off], ey_j[lo + off:hi + off], \
@@ -334,19 +343,10 @@ def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j
                 mz += xs[t] * ty
                 power += m * v
         mz -= yj * fx
-        # cells in front of the entry cell carry no bristle in contact
-        for i in range(max(entry_j + 1, 0), n_x):
-            s = i + k0
-            if s >= n_x:
-                s -= n_x
-            ex[j, s] = 0.0
-            ey[j, s] = 0.0
-            sliding[j, s] = 0
+        _clear_front(ex, ey, sliding, j, entry_j, k0)
         if entry_j >= 0:                # the entering bristle: general update, part step
             i = entry_j
-            s = i + k0
-            if s >= n_x:
-                s -= n_x
+            s = (i + k0) % n_x
             q = qz[j, i] * qscale
             if q > 0.0:
                 h = frac_j * dt
@@ -369,12 +369,7 @@ def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j
                 ex[j, s] = 0.0
                 ey[j, s] = 0.0
                 sliding[j, s] = 0
-        row_out[n, j, O_FX] = fx * da
-        row_out[n, j, O_FY] = fy * da
-        row_out[n, j, O_MZ] = mz * da
-        row_out[n, j, O_STICK_AREA] = stick * da
-        row_out[n, j, O_LOADED_AREA] = loaded * da
-        row_out[n, j, O_POWER] = power * da
+        _store_row(row_out, n, j, fx, fy, mz, stick, loaded, power, da)
 
 
 @njit(cache=True, inline="always", error_model="numpy",
