@@ -45,31 +45,31 @@ Iteration (damped Newton). Predictor: ``c = c*_n + (c*_n - c*_{n-1})`` (linear
 extrapolation over the last two steps of this call, constant in the first), where ``c*``
 is a step's last Newton proposal, one Newton step more accurate than the committed c
 (so a run of steps accepted at their predictors stays close to the solution instead of
-drifting anywhere within tol of it). Evaluate all bristles at c, propose c' with
-the tangent above; converged when ``max(|u'-u|, |v'-v|, |psi'-psi| 2a, |w'-w|) <= tol``
-[m] (the committed bristles and carcass are the ones evaluated at c). Otherwise the trial
+drifting anywhere within tol of it). Evaluate all bristles at c, propose c' with the
+tangent above; converged when ``max(|u'-u|, |v'-v|, |psi'-psi| 2a, |w'-w|) <= tol`` [m]
+(the committed bristles and carcass are the ones evaluated at c). Otherwise the trial
 ``c + lam (c' - c)`` is evaluated and accepted when it lowers the residual norm
 (``|R| <= |R_old| (1 - 1e-4 lam)``, ``|R|^2 = sum R_r^2 + (R_psi/a)^2 + sum R_w^2`` [N]),
-else lam is halved (down to 1/64, which is accepted). The new bristle state is written to
-a second buffer that becomes the state when the step is committed (no copy per step).
-The first trial of a step is evaluated without the tangent: its proposal (and so the
-convergence test after it) is a chord step with the predictor's H, which differs from its
-own by the few bristles that changed between stick and slip. Every later evaluation has
-its own tangent.
+else lam is halved (down to 1/64, which is accepted). The first trial of a step is
+evaluated without the tangent: its proposal (and so the convergence test after it) is a
+chord step with the predictor's H, which differs from its own only through the bristles
+that changed between stick and slip and by O(|c' - c|). Every later evaluation has its
+own tangent.
 
-Cost: one pass over the bristles per evaluation, two per step in a transient (predictor,
-one Newton step; the consistent tangent converges quadratically) and one in a steady
-state. When the previous step needed a Newton step, the predictor is evaluated for the
-Newton sums alone (F, M_z, H: no new state, no output sums), and again in full should it
-pass the test at once.
+Cost: one pass over the bristles per evaluation; two per step in a transient (predictor,
+one Newton step: the consistent tangent converges quadratically), one in a steady state.
+When the previous step needed a Newton step, the predictor is evaluated for the Newton
+sums alone (F, M_z, H: no new state, no output sums), and again in full should it pass
+the test at once. The new bristle state is written to a second buffer that becomes the
+state when the step is committed (no copy per step).
 
 Arguments as :func:`treadsim_kernels.advance.advance_rigid`, plus
 
   row_half_length (n_y,)         a_j of each row [m]
   carcass     (N_CARCASS,)       see layout
   cstate      (3 + n_x,)         [u, v, psi, w...], updated in place
-  work        (n_y, n_x, 4)      scratch: [G_xy dA, G_yy dA] per cell (string only)
-  colq        (n_y, n_x)         scratch: tau_y dA per cell (string only)
+  work        (n_y, n_x, 4)      scratch: [G_xy dA, G_yy dA] per cell (read with a string)
+  colq        (n_y, n_x)         scratch: tau_y dA per cell (read with a string)
   rows        (n_y, 12)          unused (kept for the callers)
   tri         (n_x, 8)           unused (kept for the callers)
   eout        (n_steps, N_EOUT)  carcass and energy outputs per step
@@ -136,7 +136,7 @@ FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
 # per-row sums (all per unit area times dA, i.e. forces [N], areas [m^2], powers [W], ...)
 R_FX, R_FY, R_MZ, R_STICK, R_LOADED, R_POWER = 0, 1, 2, 3, 4, 5
 R_INPUT, R_DAMP, R_OUT, R_WORK, R_STORED = 6, 7, 8, 9, 10
-# tangent sums of the row [N/m, N/m^2, N]: sum G_xx, G_xy, x G_xy, G_yy, x G_yy, x^2 G_yy
+# tangent sums of the row [N/m, N, N m]: sum G_xx, G_xy, x G_xy, G_yy, x G_yy, x^2 G_yy
 # (times dA, entering bristle excluded) and G_yy (x_i - a_j)^2 dA of the entering bristle
 R_GXX, R_GXY, R_GXY_X, R_GYY, R_GYY_X, R_GYY_XX, R_GYY_ENTRY = 11, 12, 13, 14, 15, 16, 17
 N_SUMS = 18
