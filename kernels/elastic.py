@@ -226,15 +226,16 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
         cur_y, nxt_y = nxt_y, cur_y
         cur_s, nxt_s = nxt_s, cur_s
         swapped = not swapped
-        c_old[:] = c
-        c_best_before[:] = c_best
-        c_best[:] = c_next if iters <= max_iter else c
+        _copy(c, c_old)
+        _copy(c_best, c_best_before)
+        _copy(c_next if iters <= max_iter else c, c_best)
         _write_outputs(n, c, iters, tot, out, eout)
-    cstate[:] = c_old
-    if swapped:
-        ex[:, :] = cur_x
-        ey[:, :] = cur_y
-        sliding[:, :] = cur_s
+    _copy(c_old, cstate)
+    if swapped:         # the state is in the scratch buffers: into the caller's arrays
+        for j in range(n_y):
+            _copy(cur_x[j], ex[j])
+            _copy(cur_y[j], ey[j])
+            _copy(cur_s[j], sliding[j])
 
 
 @njit(cache=True)
@@ -259,7 +260,7 @@ def _newton(c, c_next, c_try, c_old, lean, tol, max_iter, args, tot, hrr, lin, x
         r_try = _evaluate(False, it != 0, c_try, *args)
         if r_try <= r * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
             r = r_try
-            c[:] = c_try
+            _copy(c_try, c)
             _propose(c, c_old, c_next, tot, hrr, lin, x, y, work, colq, cols, carcass, ratio,
                      dxc, dt, use_w)
             lam = min(1.0, 2.0 * lam)
@@ -270,6 +271,13 @@ def _newton(c, c_next, c_try, c_old, lean, tol, max_iter, args, tot, hrr, lin, x
     if not committable:
         _evaluate(False, False, c, *args)
     return max_iter + 1
+
+
+@njit(cache=True)
+def _copy(src, dst):
+    """dst[:] = src for 1-d arrays of the same length (a plain loop)."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
 
 
 @njit(cache=True)
@@ -312,7 +320,8 @@ def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k
     n_y, n_x = cur_x.shape
     _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
     if n_y * n_x >= PARALLEL_MIN_CELLS:
-        for j in prange(n_y):
+        for jp in prange(n_y):
+            j = np.int64(jp)        # the serial loop's index type: one compiled row
             _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x,
                  y, qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide,
                  drive, n, c_old, ratio, use_w, work, colq, sums, ddy_col)

@@ -217,3 +217,35 @@ def test_elastic_thread_count_gives_bitwise_identical_results(law):
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     assert np.all(np.isfinite(results[0])) and np.max(results[0][:60 * L.N_OUT]) > 0
     assert all(np.array_equal(results[0], r) for r in results[1:])
+
+
+@pytest.mark.parametrize("steps", [1, 7])
+def test_elastic_kernel_odd_step_count_returns_the_state(steps):
+    """The new state alternates between the caller's arrays and a scratch buffer; after an
+    odd number of steps it is copied back: the same state as the NumPy twin's."""
+    from test_bristle import kernel_inputs
+    from treadsim_kernels import advance_elastic
+    from treadsim_kernels import layout as L
+    from treadsim_kernels.numpy_twin_elastic import advance_elastic_numpy
+
+    inp = kernel_inputs("coulomb", anisotropic=False, ellipse=False)
+    n_y, n_x = inp["shape"]
+    car = np.zeros(L.N_CARCASS)
+    car[[L.C_KX, L.C_KY, L.C_KPSI]] = 3e4, 2e4, 2.0
+    car[L.C_TOL], car[L.C_MAX_ITER] = 1e-12, 60
+    states = []
+    for fn in (advance_elastic, advance_elastic_numpy):
+        rng = np.random.default_rng(5)
+        ex, ey = rng.normal(0, 2e-4, (n_y, n_x)), rng.normal(0, 2e-4, (n_y, n_x))
+        sliding = rng.integers(0, 2, (n_y, n_x)).astype(np.uint8)
+        cstate = np.zeros(L.S_W + n_x)
+        out, eout = np.empty((steps, L.N_OUT)), np.empty((steps, L.N_EOUT))
+        fn(ex, ey, sliding, 3, inp["x"], inp["y"], inp["qz"], inp["entry"], inp["entry_frac"],
+           np.full(n_y, 3.7e-3), inp["params"], inp["friction"], car, cstate,
+           inp["drive"][:steps].copy(), np.zeros((n_y, n_x, 4)), np.zeros((n_y, n_x)),
+           np.zeros((n_y, 12)), np.zeros((n_x, 8)), out, eout)
+        states.append((ex, ey, sliding))
+    np.testing.assert_allclose(states[0][0], states[1][0], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(states[0][1], states[1][1], rtol=0, atol=1e-13)
+    np.testing.assert_array_equal(states[0][2], states[1][2])
+    assert np.abs(states[0][1]).max() > 1e-6                 # the bristles are deflected
