@@ -320,8 +320,7 @@ def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k
     n_y, n_x = cur_x.shape
     _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
     if n_y * n_x >= PARALLEL_MIN_CELLS:
-        for jp in prange(n_y):
-            j = np.int64(jp)        # the serial loop's index type: one compiled row
+        for j in prange(n_y):
             _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x,
                  y, qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide,
                  drive, n, c_old, ratio, use_w, work, colq, sums, ddy_col)
