@@ -524,7 +524,7 @@ def _eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, f
             bound = (mu_restick if sliding[j, s] == 1 else mu_stick) * qk
             slides = inside and e2 > bound * bound
             emag = math.sqrt(e2)
-            inv_e = 1.0 / emag
+            inv_e = 1.0 / max(emag, 1e-300)   # used when sliding: |e_t| > mu q / K > 0
             lim = mu_slide * qk
             r = lim * inv_e if slides else (1.0 if inside else 0.0)
             a = r * inv_e * inv_e if slides else 0.0   # G / K = r I - a e_t e_t^T

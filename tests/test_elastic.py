@@ -249,3 +249,32 @@ def test_elastic_kernel_odd_step_count_returns_the_state(steps):
     np.testing.assert_allclose(states[0][1], states[1][1], rtol=0, atol=1e-13)
     np.testing.assert_array_equal(states[0][2], states[1][2])
     assert np.abs(states[0][1]).max() > 1e-6                 # the bristles are deflected
+
+
+@pytest.mark.parametrize("law", ["coulomb", "exponential"])
+def test_zero_slip_from_the_undeformed_state_gives_no_force(law):
+    """No slip, undeformed bristles, carcass at rest: every trial deflection is exactly 0,
+    so forces, carcass and state stay exactly 0 (by hand)."""
+    from test_bristle import kernel_inputs
+    from treadsim_kernels import advance_elastic
+    from treadsim_kernels import layout as L
+
+    inp = kernel_inputs(law, anisotropic=False, ellipse=True)
+    n_y, n_x = inp["shape"]
+    car = np.zeros(L.N_CARCASS)
+    car[[L.C_KX, L.C_KY, L.C_KPSI, L.C_TENSION, L.C_FOUNDATION]] = 3e4, 2e4, 2.0, 40.0, 2e6
+    car[L.C_TOL], car[L.C_MAX_ITER] = 1e-12, 60
+    drive = inp["drive"][:5].copy()
+    drive[:, [L.D_CX, L.D_CY, L.D_SPIN]] = 0.0
+    ex, ey = np.zeros((n_y, n_x)), np.zeros((n_y, n_x))
+    sliding, cstate = np.zeros((n_y, n_x), np.uint8), np.zeros(L.S_W + n_x)
+    out, eout = np.empty((5, L.N_OUT)), np.empty((5, L.N_EOUT))
+    a_rows = 3.7e-3 * np.sqrt(1 - (inp["y"] / 9e-3) ** 2)
+    advance_elastic(ex, ey, sliding, 0, inp["x"], inp["y"], inp["qz"], inp["entry"],
+                    inp["entry_frac"], a_rows, inp["params"], inp["friction"], car, cstate,
+                    drive, np.zeros((n_y, n_x, 4)), np.zeros((n_y, n_x)), np.zeros((n_y, 12)),
+                    np.zeros((n_x, 8)), out, eout)
+    assert np.all(out[:, [L.O_FX, L.O_FY, L.O_MZ, L.O_POWER]] == 0.0)
+    assert np.all(out[:, L.O_STICK_AREA] == out[:, L.O_LOADED_AREA])
+    assert np.all(ex == 0.0) and np.all(ey == 0.0) and np.all(cstate == 0.0)
+    assert np.all(eout[:, L.E_ITER] == 1)
