@@ -128,8 +128,11 @@ from .layout import (
     S_W,
 )
 
-PARALLEL_MIN_CELLS = 4000
-"""Grids with fewer bristles evaluate their rows on one thread (as the rigid kernel)."""
+PARALLEL_MIN_CELLS = 20000
+"""Grids with fewer bristles evaluate their rows on one thread. Higher than the rigid
+kernel's 4000: this kernel starts two parallel regions per step (the rigid one one per
+call), and with a core held by another process each start can wait for a scheduler time
+slice (a 200 x 50 transient once took 6.4 s on 2 threads instead of 35 ms)."""
 
 FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
 

@@ -185,7 +185,7 @@ def test_elastic_thread_count_gives_bitwise_identical_results(law):
     from treadsim_kernels import layout as L
     from treadsim_kernels.elastic import PARALLEL_MIN_CELLS
 
-    n_x, n_y, a, b = 100, 50, 3.7e-3, 9e-3
+    n_x, n_y, a, b = 200, 100, 3.7e-3, 9e-3
     assert n_x * n_y >= PARALLEL_MIN_CELLS
     dx, dy = 2 * a / n_x, 2 * b / n_y
     x = -a + (np.arange(n_x) + 0.5) * dx
