@@ -8,8 +8,8 @@ Equations (``docs/physics.md``, "Contact law per bristle"): with the stuck stres
 
 (isotropic: ``D v + m(v) = |e_star|``). The root is bracketed in ``(0, |e_star| / D_min]``
 and found by Newton's method safeguarded by bisection; for the isotropic exponential law
-by Halley's method (g' and g'' in closed form, one exp and one division per iteration,
-2-3 iterations where Newton needed 4), which returns mu from the force balance.
+with a single root by Halley's method (g' and g'' in closed form, typically 2-3
+iterations where Newton needed 4), which returns mu from the force balance.
 """
 
 import math
@@ -34,7 +34,7 @@ def sliding_speed(esx, esy, dx_, dy_, qz, friction):
         if law == F_COULOMB or law == F_STATIC_KINETIC:
             mu, _ = mu_and_slope(1.0, friction)
             return (e - mu * qz) / dx_, mu
-        if law == F_EXPONENTIAL:
+        if law == F_EXPONENTIAL and _single_root(dx_, qz, friction):
             return _isotropic_exponential(e, dx_, qz, friction[1], friction[2], friction[3],
                                           friction[4])
         return _isotropic(e, dx_, qz, friction)
@@ -78,13 +78,31 @@ below CURVATURE_ACCEPT is the last one: the iterate after it is within about
 CURVATURE_ACCEPT = 1e-4
 
 
+@njit(cache=True, inline="always")
+def _single_root(d, qz, friction):
+    """True when g(v) = d v + mu(v) q_z - |e_star| of the exponential law has one root
+    for every |e_star|: for n <= 1 mu is convex, so g is; for n > 1 when g is increasing,
+    d > q_z max(-dmu/dv) = q_z (mu_s - mu_k) (n/v_c) s^((n-1)/n) exp(-s), s = (n-1)/n.
+    Otherwise (ill-posed falling friction) the general solve picks the root, as the
+    NumPy twin does."""
+    n = friction[4]
+    if n <= 1.0:
+        return True
+    s = (n - 1.0) / n
+    steepest = (friction[1] - friction[2]) * n / friction[3] * math.exp(
+        s * math.log(s) - s)
+    return d > qz * steepest
+
+
 @njit(cache=True)
 def _isotropic_exponential(e, d, qz, mu_s, mu_k, v_c, n):
     """Root of g(v) = d v + mu(v) q_z - |e_star| for mu = mu_k + (mu_s - mu_k)
-    exp(-(v/v_c)^n): Halley's method safeguarded by bisection, started from the tangent
-    of g at v = 0+ (n = 1; flat for n > 1). With ``m = (mu - mu_k) q_z`` and
+    exp(-(v/v_c)^n) where it is the only root (:func:`_single_root`): Halley's method
+    safeguarded by bisection, started from the tangent of g at v = 0+ for n = 1 and from
+    ``(|e_star| - mu_s q_z)/d`` otherwise. With ``m = (mu - mu_k) q_z`` and
     ``t = n (v/v_c)^n / v``: g' = d - m t, g'' = m t (n (v/v_c)^n - n + 1) / v, and the
-    Halley step is g g' / (g'^2 - g g''/2) (one division per iteration).
+    Halley step is g g' / (g'^2 - g g''/2) (for n = 1 and 2 one exp and one division per
+    iteration; other n add a log, an exp and two divisions).
 
     Returns (v, mu) with mu = (|e_star| - d v) / q_z, so that the pair satisfies the
     force balance d v + mu q_z = |e_star| exactly and mu(v) within the root's error."""
@@ -113,25 +131,25 @@ def _isotropic_exponential(e, d, qz, mu_s, mu_k, v_c, n):
             t2 = t * (n * rn - n + 1.0) / v
         m = span * math.exp(-rn)                  # (mu - mu_k) q_z
         g = d * v + mu_k * qz + m - e
+        if g == 0.0:
+            break                                 # v is the root
         if g > 0.0:
             hi = v
         else:
             lo = v
         g1 = d - m * t
         gg2 = g * m * t2                          # g g''
-        halley = g1 > 0.0 and abs(gg2) < g1 * g1
-        if halley:
+        if g1 > 0.0 and abs(gg2) < g1 * g1:
             v_new = v - g * g1 / (g1 * g1 - 0.5 * gg2)
+            if abs(v_new - v) <= accept and abs(gg2) <= CURVATURE_ACCEPT * g1 * g1:
+                v = min(max(v_new, lo), hi)       # the last step (cubic convergence)
+                break
         elif g1 > 0.0:
             v_new = v - g / g1
         else:
             v_new = 0.5 * (lo + hi)
         if not (lo < v_new < hi):
             v_new = 0.5 * (lo + hi)
-            halley = False
-        if halley and abs(v_new - v) <= accept and abs(gg2) <= CURVATURE_ACCEPT * g1 * g1:
-            v = v_new
-            break
         if hi - lo <= tol:
             break
         v = v_new

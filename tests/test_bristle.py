@@ -295,3 +295,25 @@ def test_exponential_sliding_speed_is_the_root(n, v_c, sliding_speed_):
                   rtol=1e-15)
     assert abs(v - want) <= 1e-12 * e / d
     assert abs(mu_v - mu(v)) * q <= 2e-12 * e
+
+
+def test_ill_posed_exponential_picks_the_twins_root():
+    """Undamped, steep falling friction (n = 2, v_c = 0.037 m/s, D below q max(-dmu/dv)):
+    g(v) = D v + mu(v) q - |e*| has three roots; the kernel and the NumPy twin take the
+    same one (the general solve, not Halley's), and it is a root."""
+    from treadsim_kernels.contact import sliding_speed
+    from treadsim_kernels.numpy_twin import sliding_speed_numpy
+
+    e, d, q = 1157167.3778201342, 9219.451638382281, 964306.1458634785
+    mu_s, mu_k, v_c, n = 1.2, 0.25611462123488804, 0.03675468258849331, 2.0
+    friction = np.array([L.F_EXPONENTIAL, mu_s, mu_k, v_c, n])
+    v, mu = sliding_speed(0.6 * e, 0.8 * e, d, d, q, friction)
+    v_twin, mu_twin = sliding_speed_numpy(np.array([0.6 * e]), np.array([0.8 * e]), d, d, q,
+                                          friction)
+    assert v == pytest.approx(float(v_twin[0]), rel=1e-12)
+    g = d * v + (mu_k + (mu_s - mu_k) * math.exp(-((v / v_c) ** n))) * q - e
+    assert abs(g) <= 1e-12 * e
+    # and there are other roots: g changes sign three times over (0, |e*|/D]
+    grid = np.geomspace(1e-12, e / d, 200001)
+    g_grid = d * grid + (mu_k + (mu_s - mu_k) * np.exp(-((grid / v_c) ** n))) * q - e
+    assert np.count_nonzero(np.diff(np.sign(g_grid))) == 3

@@ -424,3 +424,14 @@ def test_file_created_during_the_write_is_not_replaced(tmp_path, monkeypatch):
         treadsim.write_result(solved(COMPOUND_A), target)
     assert target.read_bytes() == b"someone else's results"
     assert [p.name for p in tmp_path.iterdir()] == ["A.h5"]
+
+
+def test_unwritable_output_is_bad_input(tmp_path, capsys):
+    """An output path under a regular file cannot be created: exit 2, one line."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    assert main(["run", str(COMPOUND_A), "-o", str(blocker / "out.h5"), "--no-plots",
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("treadsim: ") and "\n" not in err and "internal error" not in err
+    assert "a_file" in err

@@ -34,15 +34,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except TreadsimError as err:
         print(f"treadsim: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except (FileExistsError, FileNotFoundError, IsADirectoryError) as err:
-        print(f"treadsim: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
     except BrokenPipeError:
         # the reader of stdout went away (e.g. `| head`): files are already written;
         # silence the interpreter's own flush of stdout at exit
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_BROKEN_PIPE
+    except OSError as err:   # a path that does not exist, exists already, is not writable
+        print(f"treadsim: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except Exception as err:  # noqa: BLE001 - one line, not a traceback, for the user
         if args.verbose:
             raise
