@@ -41,6 +41,13 @@ def sliding_speed(esx, esy, dx_, dy_, qz, friction):
     return _anisotropic(esx, esy, dx_, dy_, qz, friction)
 
 
+@njit(cache=True, inline="always")
+def _inside(v_new, lo, hi):
+    """The safeguard of the root solves: ``v_new`` if strictly inside the bracket, else
+    its midpoint (bisection)."""
+    return v_new if lo < v_new < hi else 0.5 * (lo + hi)
+
+
 @njit(cache=True)
 def _isotropic(e, d, qz, friction):
     """Root of g(v) = d v + mu(v) q_z - |e_star|."""
@@ -63,8 +70,7 @@ def _isotropic(e, d, qz, friction):
                 break           # a converged Newton step: v and its mu, within tol
         else:
             v_new = 0.5 * (lo + hi)
-        if not (lo < v_new < hi):
-            v_new = 0.5 * (lo + hi)
+        v_new = _inside(v_new, lo, hi)
         if hi - lo <= tol:
             break
         v = v_new
@@ -148,8 +154,7 @@ def _isotropic_exponential(e, d, qz, mu_s, mu_k, v_c, n):
             v_new = v - g / g1
         else:
             v_new = 0.5 * (lo + hi)
-        if not (lo < v_new < hi):
-            v_new = 0.5 * (lo + hi)
+        v_new = _inside(v_new, lo, hi)
         if hi - lo <= tol:
             break
         v = v_new
@@ -183,8 +188,7 @@ def _anisotropic(esx, esy, dx_, dy_, qz, friction):
                 break           # a converged Newton step: v and its mu, within tol
         else:
             v_new = 0.5 * (lo + hi)
-        if not (lo < v_new < hi):
-            v_new = 0.5 * (lo + hi)
+        v_new = _inside(v_new, lo, hi)
         if hi - lo <= tol:
             break
         v = v_new
