@@ -64,6 +64,7 @@ __all__ = [
     "uniform_pressure_force",
     "uniform_pressure_aligning_moment",
     "uniform_pressure_stationary_fraction",
+    "brush_outputs",
 ]
 
 
@@ -382,3 +383,16 @@ def uniform_pressure_stationary_fraction(sigma: ArrayLike, kb: ArrayLike, a: Arr
                                          mu: ArrayLike, fz: ArrayLike) -> FloatArray:
     """Uniform pressure: stationary share of the contact length ``min(1, sigma_1/|sigma|)``."""
     return _uniform_adhesion_share(sigma, kb, a, mu, fz)
+
+
+def brush_outputs(sigma: ArrayLike, kb: ArrayLike, a: ArrayLike, mu: ArrayLike,
+                  fz: ArrayLike, uniform: bool = False
+                  ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(|F| [N], M_z magnitude [N m], stationary share [-])`` at theoretical slip
+    ``|sigma|`` for the parabolic pressure, or the uniform one when ``uniform``."""
+    if uniform:
+        return (uniform_pressure_force(sigma, kb, a, mu, fz),
+                uniform_pressure_aligning_moment(sigma, kb, a, mu, fz),
+                uniform_pressure_stationary_fraction(sigma, kb, a, mu, fz))
+    return (force(sigma, kb, a, mu, fz), aligning_moment(sigma, kb, a, mu, fz),
+            stationary_fraction(sigma, kb, a, mu, fz))

@@ -120,14 +120,7 @@ def _against_closed_form(name: str, sizes: Sequence[int], tests: str, sigma_of,
     for nx in sizes:
         t = _run(scenario_text(nx, tests, ny=ny, pressure=pressure))
         sigma = sigma_of(t)
-        if uniform:
-            f = cf.uniform_pressure_force(sigma, KB, A, MU, FZ)
-            m = cf.uniform_pressure_aligning_moment(sigma, KB, A, MU, FZ)
-            lam = cf.uniform_pressure_stationary_fraction(sigma, KB, A, MU, FZ)
-        else:
-            f = cf.force(sigma, KB, A, MU, FZ)
-            m = cf.aligning_moment(sigma, KB, A, MU, FZ)
-            lam = cf.stationary_fraction(sigma, KB, A, MU, FZ)
+        f, m, lam = cf.brush_outputs(sigma, KB, A, MU, FZ, uniform)
         got_f = t.fy if kind == "y" else t.fx
         other = t.fx if kind == "y" else t.fy
         want_m = m if kind == "y" else np.zeros_like(m)

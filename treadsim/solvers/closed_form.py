@@ -96,14 +96,7 @@ class ClosedForm(Method):
         sigma = np.hypot(sx, sy)
         safe = np.where(sigma > 0, sigma, 1.0)
         cx, cy = sx / safe, sy / safe
-        if uniform:
-            f = cf.uniform_pressure_force(sigma, kb, a, mu, fz)
-            m = cf.uniform_pressure_aligning_moment(sigma, kb, a, mu, fz)
-            lam = cf.uniform_pressure_stationary_fraction(sigma, kb, a, mu, fz)
-        else:
-            f = cf.force(sigma, kb, a, mu, fz)
-            m = cf.aligning_moment(sigma, kb, a, mu, fz)
-            lam = cf.stationary_fraction(sigma, kb, a, mu, fz)
+        f, m, lam = cf.brush_outputs(sigma, kb, a, mu, fz, uniform)
         fx, fy, mz = f * cx, f * cy, m * cy
 
         vx = pts.speed * np.cos(alpha)
