@@ -1,6 +1,10 @@
 """Make the synthetic example data set in ``examples/data/`` with treadsim's closed form.
 
     python examples/make_synthetic_data.py [OUTDIR]      # default: examples/data
+    python examples/make_synthetic_data.py --bristle [OUTDIR]   # default: examples/data/bristle
+
+(``--bristle``: the same curves made with the bristle solver, the LAT100 ones on the
+disk kinematics; see ``examples/synthetic_bristle.py``.)
 
 For four compounds (A and E from the seed paper's Table 2, B and C invented between
 them) it writes, as CSV with units in the header plus a sidecar TOML each:
@@ -116,9 +120,17 @@ def make(out: Path) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    out = Path(args[0]) if args else Path(__file__).resolve().parent / "data"
-    for p in make(out):
+    args = list(sys.argv[1:] if argv is None else argv)
+    bristle = "--bristle" in args
+    args = [a for a in args if a != "--bristle"]
+    if bristle:
+        from synthetic_bristle import make_bristle
+        out = Path(args[0]) if args else Path(__file__).resolve().parent / "data" / "bristle"
+        written = make_bristle(out)
+    else:
+        out = Path(args[0]) if args else Path(__file__).resolve().parent / "data"
+        written = make(out)
+    for p in written:
         print(p)
     return 0
 
