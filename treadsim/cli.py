@@ -151,8 +151,9 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument("--overwrite", action="store_true", help="replace existing plots")
     plot.set_defaults(func=_plot)
 
-    from . import cli_analysis
+    from . import cli_analysis, cli_report
     cli_analysis.add_commands(sub)
+    cli_report.add_report(sub)
     return p
 
 

@@ -1,0 +1,190 @@
+"""The work of ``treadsim report``: fit a LAT100 curve, then predict the road.
+
+:func:`check_inputs` reads and checks every input before any solving;
+:func:`run_pipeline` then does the stages in order, calling ``progress`` with a line for
+each:
+
+1. the closed-form fit of the base scenario to the curves (the start values);
+2. the bristle fit on the scenario's kinematics (for a LAT100 scenario the disk: the
+   path curvature of the track), started from the closed-form values;
+3. the road scenario with the fitted compound written in, solved: its steady tests that
+   sweep slip angle or slip ratio (tire alpha and kappa sweeps at road conditions).
+
+"The fitted compound" is every fitted value under ``tread.`` or ``friction.`` (the
+rubber); a fitted geometry (``contact.``, ``wheel.``, ``machine.``) belongs to the lab
+wheel and is not carried to the road. A compound key the road file lacks is added to it.
+"""
+
+from __future__ import annotations
+
+import copy
+import logging
+import tomllib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..analysis.fit import FitResult, dumps_toml, fit_scenario
+from ..analysis.measured import MeasuredCurve, read_curve
+from ..errors import ScenarioError
+from ..result import TestResult
+from ..scenario_schema import Scenario
+from ..solve import load_scenario, loads_scenario, solve
+
+__all__ = ["ReportInputs", "ReportData", "RoadSweep", "check_inputs", "run_pipeline",
+           "COMPOUND_SECTIONS", "road_scenario_text"]
+
+log = logging.getLogger(__name__)
+
+COMPOUND_SECTIONS = ("tread", "friction")
+"""Sections of the fitted values that describe the rubber and go to the road scenario."""
+
+_SLIPS = ("slip_angle", "slip_ratio")
+
+
+@dataclass(frozen=True)
+class ReportInputs:
+    """What ``treadsim report`` was given (paths as given; ``params`` dotted keys)."""
+
+    data: tuple[Path, ...]
+    scenario: Path
+    road: Path
+    params: tuple[str, ...]
+    tests: tuple[str, ...] = ("alpha-sweep",)
+    grid: tuple[int, int] | None = None
+    sigma: tuple[float, ...] | None = None
+    threads: int | None = None
+
+
+@dataclass
+class ReportData:
+    """Everything the page shows.
+
+    Attributes:
+        inputs: the inputs; curves: the measured curves read.
+        base, road: the base and road scenarios as given.
+        closed_form: the closed-form fit (the start); bristle: the bristle fit.
+        road_text: the road scenario with the fitted compound (TOML).
+        sweeps: the road tests solved (slip-angle and slip-ratio sweeps).
+        carried: the compound values written into the road scenario, key -> text.
+    """
+
+    inputs: ReportInputs
+    curves: list[MeasuredCurve]
+    base: Scenario
+    road: Scenario
+    closed_form: FitResult | None = None
+    bristle: FitResult | None = None
+    road_text: str = ""
+    sweeps: list[RoadSweep] = field(default_factory=list)
+    carried: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RoadSweep:
+    """One solved road test: ``test`` (a :class:`~treadsim.result.TestResult`) and the
+    slip input it sweeps (``"slip_angle"`` or ``"slip_ratio"``)."""
+
+    test: TestResult
+    slip_kind: str
+
+
+def check_inputs(inputs: ReportInputs) -> ReportData:
+    """Read the curves and both scenarios and check they fit together, before any work.
+
+    Raises:
+        ScenarioError / TreadsimError: an unreadable or invalid file, a curve from another
+            machine than the base scenario's, a parameter not in the base file, a road
+            scenario without a steady slip-angle or slip-ratio sweep.
+        FileNotFoundError: a missing file.
+    """
+    if not inputs.params:
+        raise ScenarioError("needs at least one parameter to fit (--params tread.kb,...)")
+    curves = [read_curve(p) for p in inputs.data]
+    base = load_scenario(inputs.scenario)
+    road = load_scenario(inputs.road)
+    from ..analysis.fit.model import base_scenario, check_machine, match_test
+    from ..analysis.fit.parameters import parameter_spec
+
+    _, data = base_scenario(base)
+    for c in curves:
+        check_machine(base, c)
+        match_test(base, data, list(inputs.tests), c)
+    for name in inputs.params:
+        parameter_spec(data, name, None, None, True)
+    if not road_tests(road):
+        raise ScenarioError("has no steady test sweeping slip_angle or slip_ratio to "
+                            "predict", file=str(inputs.road))
+    return ReportData(inputs=inputs, curves=curves, base=base, road=road)
+
+
+def road_tests(road: Scenario) -> list[tuple[str, str]]:
+    """(test name, swept slip) of the road scenario's steady pure slip sweeps."""
+    out = []
+    for t in road.test:
+        if t.kind != "steady":
+            continue
+        swept = [s for s in t.swept() if s in _SLIPS]
+        if len(swept) == 1:
+            out.append((t.name, swept[0]))
+    return out
+
+
+def run_pipeline(report: ReportData, progress: Callable[[str], None]) -> ReportData:
+    """Do the stages (module docstring) on checked inputs; fills and returns ``report``."""
+    i = report.inputs
+    n = sum(len(c) for c in report.curves)
+    progress(f"[1/3] closed-form fit of {', '.join(i.params)} to {n} points")
+    report.closed_form = fit_scenario(report.base, report.curves, list(i.tests),
+                                      list(i.params), "closed-form", sigma=_sigma(i.sigma))
+    start = {p.name: p.value for p in report.closed_form.params}
+    progress(f"[2/3] bristle fit on the {report.base.machine.kind} kinematics, started from "
+             + ", ".join(f"{p.name} = {p.text()}" for p in report.closed_form.params))
+    report.bristle = fit_scenario(report.base, report.curves, list(i.tests), list(i.params),
+                                  "bristle", initial=start, grid=i.grid,
+                                  sigma=_sigma(i.sigma), threads=i.threads)
+    report.road_text, report.carried = road_scenario_text(report.road, report.bristle)
+    names = road_tests(report.road)
+    progress(f"[3/3] road prediction: {', '.join(t for t, _ in names)} of {i.road.name} with "
+             f"the fitted compound")
+    scenario = loads_scenario(report.road_text, source=str(i.road))
+    result = solve(scenario, threads=i.threads, quiet=True)
+    kinds = dict(names)
+    report.sweeps = [RoadSweep(t, kinds[t.name]) for t in result.tests if t.name in kinds]
+    if not result.success:
+        log.warning("road prediction: %s", result.message)
+    return report
+
+
+def _sigma(sigma: Sequence[float] | None) -> list[float] | None:
+    return list(sigma) if sigma else None
+
+
+def road_scenario_text(road: Scenario, fit: FitResult) -> tuple[str, dict[str, str]]:
+    """The road scenario with the fitted compound values written in, only its slip sweeps
+    (without fields), and the values carried (dotted key -> value as written)."""
+    data: dict[str, Any] = tomllib.loads(road.source_text)
+    carried: dict[str, str] = {}
+    for p in fit.params:
+        path = p.key.split(".")
+        if path[0] not in COMPOUND_SECTIONS:
+            continue
+        node = data
+        for k in path[:-1]:
+            node = node.setdefault(k, {})
+        value: Any = f"{p.value:.6g} {p.unit}" if p.unit else float(f"{p.value:.6g}")
+        node[path[-1]] = value
+        carried[p.key] = str(value)
+    keep = {t for t, _ in road_tests(road)}
+    tests = []
+    for t in data.get("test", []):
+        if t.get("name") in keep:
+            t = copy.deepcopy(t)
+            t["fields"] = False
+            tests.append(t)
+    data["test"] = tests
+    data.setdefault("scenario", {})["name"] = f"{road.scenario.name}-predicted"
+    head = (f"# {road.source_path or 'road scenario'} with the compound fitted by treadsim "
+            "report\n" + "".join(f"#   {k} = {v}\n" for k, v in carried.items()))
+    return head + dumps_toml(data), carried
