@@ -175,9 +175,9 @@ def render_page(report: ReportData, figures: Sequence[tuple[str, bytes]],
         parts += [f"<h3>{_e(caption)}</h3>", _img(png, caption)]
     parts += ["<h2>Road prediction</h2>",
               f"<p>The road scenario <code>{_e(i.road)}</code> with the fitted compound "
-              "values written in (", _e(", ".join(f"{k} = {v}" for k, v in
-                                                  report.carried.items()) or "none"),
-              "), solved with its own solver and grid.</p>",
+              "values written in (" + _e(", ".join(f"{k} = {v}" for k, v in
+                                                  report.carried.items()) or "none")
+              + "), solved with its own solver and grid.</p>",
               table(["test", "swept", "range", "points", "peak force [N]", "at",
                      "slope at zero slip [N per rad or -]"], _sweep_rows(report.sweeps),
                     "road-sweeps")]
