@@ -23,7 +23,7 @@ from .pipeline import ReportData, RoadSweep
 __all__ = ["render_page", "versions", "table"]
 
 _STYLE = """
-body { font-family: sans-serif; margin: 2em auto; max-width: 70em; color: #222; }
+body { font-family: sans-serif; margin: 2em auto; padding: 0 1.5em; max-width: 70em; color: #222; }
 h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #aaa; margin-top: 1.6em; }
 table { border-collapse: collapse; margin: 0.6em 0; }
 th, td { border: 1px solid #bbb; padding: 0.2em 0.6em; text-align: left; }
