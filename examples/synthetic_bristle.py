@@ -135,7 +135,8 @@ def make_bristle(out: Path, compounds: str = "ABCE", grid_lat100: tuple[int, int
                  "noise_moment": f"{base.NOISE * mu * fz * a:.6g} N*m", "seed": base.SEED,
                  "model": "bristle", "scenario": "scenarios/lat100_compound_A.toml",
                  "grid": f"{grid[0]}x{grid[1]}", "track_radius": "100 mm"}
-        notes = f"synthetic (bristle solver on the LAT100 disk, grid {grid[0]}x{grid[1]}, + 1 % noise)"
+        notes = (f"synthetic (bristle solver on the LAT100 disk, grid {grid[0]}x{grid[1]}, "
+                 "+ 1 % noise)")
         written += _write(out, f"lat100_{name}_alpha", f"LAT100 compound {name}",
                           [(lat_alpha, "slip_angle [deg]"), (fy, "Fy [N]"), (mz, "Mz [N*m]")],
                           {"compound": name, "load": f"{fz:g} N", "speed": base.LAT100["speed"],
