@@ -127,7 +127,8 @@ def test_rounding_noise_is_drawn_as_zero_in_a_transient():
     force = max(FZ, np.max(np.abs(step.fy)))             # the largest force of the test [N]
     assert force == FZ                                    # F_y(5 deg) < F_z here
     fig = plots.transient_figure(step, length=A)
-    ax_x, ax_y, ax_m = fig.axes
+    ax_in, ax_x, ax_y, ax_m = fig.axes                    # the input programme on top
+    np.testing.assert_allclose(ax_in.get_lines()[0].get_ydata(), 5.0 * (dist > 0.002))
     np.testing.assert_array_equal(ax_x.get_lines()[0].get_ydata(), noise)   # data unchanged
     assert ax_x.get_ylim() == pytest.approx((-1e-6 * FZ, 1e-6 * FZ))
     assert "F_x" in _notes(ax_x) and "= 0" in _notes(ax_x) and "6.2e-15" in _notes(ax_x)
@@ -137,10 +138,10 @@ def test_rounding_noise_is_drawn_as_zero_in_a_transient():
     assert not ax_y.texts and not ax_m.texts
     lo, hi = ax_m.get_ylim()
     assert lo <= np.min(step.mz) and hi - lo < 2 * np.ptp(step.mz)
-    # exact zero: the same span, said to be exact
+    # exact zero (issue 16): no F_x panel, the programme panel says so
     fig = plots.transient_figure(dataclasses.replace(step, fx=np.zeros(dist.size)), length=A)
-    assert fig.axes[0].get_ylim() == pytest.approx((-1e-6 * FZ, 1e-6 * FZ))
-    assert "exactly" in _notes(fig.axes[0])
+    assert [ax.get_ylabel() for ax in fig.axes[1:]] == ["$F_y$ [N]", "$M_z$ [N m]"]
+    assert "exactly" in _notes(fig.axes[0]) and "not drawn" in _notes(fig.axes[0])
 
 
 def test_rounding_noise_of_mz_is_drawn_as_zero_in_a_slip_ratio_sweep():
@@ -264,19 +265,24 @@ def test_reference_overlay_is_dashed_black():
     np.testing.assert_array_equal(overlay[0].get_ydata(), ref.fy)
 
 
-def test_stationary_figure_against_theoretical_slip():
+def test_stationary_figure_against_the_swept_input():
+    """Issue 16: the shares are drawn against the swept input in the force plots' units
+    (deg), with the theoretical slip on a top axis; a kappa sweep stays signed."""
     test = make_test("sweep", ALPHA)
     fig = plots.stationary_figure(test)
     stick, slide = fig.axes[0].get_lines()
-    np.testing.assert_allclose(stick.get_xdata(), np.tan(ALPHA))
+    np.testing.assert_allclose(stick.get_xdata(), np.degrees(ALPHA))
+    (top,) = fig.axes[0].child_axes
+    assert "tan" in top.get_xlabel()
     np.testing.assert_array_equal(stick.get_ydata(), test.stationary_fraction)
     np.testing.assert_allclose(slide.get_ydata(), 1 - test.stationary_fraction)
     assert stick.get_label() == "stationary (adhesion)"
     assert slide.get_label() == "non-stationary (sliding)"
-    # slip ratio: sigma = kappa / (1 + kappa)
-    kappa = np.linspace(0.0, 1.0, 6)
+    # slip ratio: kappa itself, braking and driving apart (not folded onto |sigma|)
+    kappa = np.linspace(-0.5, 1.0, 7)
     fig = plots.stationary_figure(make_test("drive", 0.0, kappa, swept=("slip_ratio",)))
-    np.testing.assert_allclose(fig.axes[0].get_lines()[0].get_xdata(), kappa / (1 + kappa))
+    np.testing.assert_allclose(fig.axes[0].get_lines()[0].get_xdata(), kappa)
+    assert "kappa/(1+" in fig.axes[0].child_axes[0].get_xlabel()
 
 
 # --------------------------------------------------------------------------- fields

@@ -57,6 +57,9 @@ given): between a Grosch wheel's 3.7 mm and a passenger tire's 70 mm; it only se
 zero floor of moments and lengths, so it need be right within orders of magnitude."""
 CLOSED_FORM_LABEL = "closed form"
 LAT100_CLOSED_FORM_LABEL = "closed form (contact-centre slip, no disk curvature)"
+LAT100_OFFSET_NOTE = "the disk's path curvature (turn slip), not in the closed form"
+"""Said on a LAT100 force figure next to the bristle result's F_y and M_z at zero slip
+angle: that offset is the curvature of the disk track, which the closed form leaves out."""
 """Legend of the closed-form overlay on the LAT100: it uses the slip at the contact centre
 and leaves out the disk curvature (which gives e.g. M_z != 0 at zero slip angle), so a gap
 to the bristle result there is physics, not a solver error."""
@@ -209,11 +212,35 @@ def figure_title(scenario: str, test: TestResult, extra: str = "") -> str:
     """``"<scenario>: <test>"`` with a status other than success and an ``extra`` line;
     an ill-posed test's says that its forces depend on the grid."""
     head = f"{scenario}: {test.name}" if scenario else test.name
+    conditions = conditions_text(test)
+    if conditions:
+        head += f" ({conditions})"
     if test.status == Status.ILL_POSED:
         head += f" ({ILL_POSED_NOTE})"
     elif test.status != "success":
         head += f" ({test.status})"
     return head + (f"\n{extra}" if extra else "")
+
+
+def _span(values: ArrayLike, factor: float, unit: str, symbol: str) -> str:
+    """``"V = 3.7 km/h"`` for one value, ``"V = 1..5 km/h"`` for a swept one."""
+    v = np.asarray(values, dtype=np.float64) * factor
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return ""
+    lo, hi = float(v.min()), float(v.max())
+    if np.isclose(lo, hi, rtol=1e-9, atol=0.0):
+        return f"{symbol} = {lo:.3g} {unit}"
+    return f"{symbol} = {lo:.3g}..{hi:.3g} {unit}"
+
+
+def conditions_text(test: TestResult) -> str:
+    """The speed and load of ``test`` for a title: ``"V = 3.7 km/h, F_z = 65 N"`` (a
+    range where they vary); ``""`` without points."""
+    if test.n_points == 0:
+        return ""
+    parts = [_span(test.speed, 3.6, "km/h", "V"), _span(test.load, 1.0, "N", "F_z")]
+    return ", ".join(p for p in parts if p)
 
 
 ILL_POSED_MARK = "ILL-POSED"

@@ -16,13 +16,14 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from treadsim.closed_form import theoretical_slip
 from treadsim.result import TestResult
 
 from .common import (
     CHATTER_STYLE,
     CLOSED_FORM_LABEL,
     DISPLAY,
+    LAT100_CLOSED_FORM_LABEL,
+    LAT100_OFFSET_NOTE,
     OUTPUTS,
     REFERENCE_STYLE,
     apply_min_span,
@@ -96,13 +97,37 @@ def _force_names(test: TestResult, xname: str) -> list[str]:
     return ["fx", "fy"] if peak[other] > _DOMINANCE * peak[primary] else [primary]
 
 
-def _slip_magnitude(test: TestResult) -> NDArray[np.float64]:
-    """Theoretical slip ``|(sigma_x, sigma_y)|`` [-]; NaN for a locked wheel."""
-    sx, sy = theoretical_slip(test.slip_angle, test.slip_ratio)
-    s = np.hypot(sx, sy)
-    return np.where(np.isfinite(s), s, np.nan)
+def _reference_style(label: str, group: str, j: int, n_groups: int) -> dict[str, object]:
+    """Style and legend of the closed-form curve of group ``j``: dashed black for a single
+    curve; for several (a load sweep) dashed in the group's colour, each labelled with
+    its group (``"closed form, F_z = 35 N"``)."""
+    if n_groups == 1:
+        return {"label": label, **REFERENCE_STYLE}
+    return {**REFERENCE_STYLE, "color": f"C{j % 10}", "label": f"{label}, {group}"}
 
 
+def zero_angle_values(test: TestResult, name: str, xname: str) -> NDArray[np.float64]:
+    """``test.<name>`` at the points with zero slip angle (and zero slip ratio) of a slip
+    angle sweep; empty when there are none."""
+    if xname != "slip_angle":
+        return np.empty(0)
+    at = (np.asarray(test.slip_angle) == 0.0) & (np.asarray(test.slip_ratio) == 0.0)
+    return np.asarray(getattr(test, name), dtype=np.float64)[at]
+
+
+def _note_disk_offset(ax, test: TestResult, name: str, xname: str) -> None:
+    """On a LAT100 figure: the F_y or M_z of ``test`` at zero slip angle, and that it is
+    the disk's path curvature (:data:`~.common.LAT100_OFFSET_NOTE`)."""
+    values = zero_angle_values(test, name, xname)
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return
+    symbol, unit = ("$F_y$", "N") if name == "fy" else ("$M_z$", "N m")
+    lo, hi = float(values.min()), float(values.max())
+    value = f"{lo:.3g} {unit}" if lo == hi else f"{lo:.3g} .. {hi:.3g} {unit}"
+    ax.annotate(rf"{symbol}($\alpha$ = 0) = {value}: {LAT100_OFFSET_NOTE}",
+                xy=(0.01, 0.02), xycoords="axes fraction", ha="left", va="bottom",
+                fontsize="x-small", color="C3")
 
 
 def steady_figure(test: TestResult, scenario_name: str = "",
@@ -142,13 +167,15 @@ def steady_figure(test: TestResult, scenario_name: str = "",
         drawn = [y]
         for i, (label, idx) in enumerate(groups):
             ax.plot(x[idx], y[idx], "-o", ms=3, color=f"C{i % 10}", label=label or test.method)
-        for j, (_, idx) in enumerate(ref_groups):
+        for j, (glabel, idx) in enumerate(ref_groups):
             ry = displayed_output(reference, name)[idx] * scale
             drawn.append(ry)
             ax.plot(getattr(reference, xname)[idx] * factor, ry,
-                    label="_nolegend_" if j else reference_label, **REFERENCE_STYLE)
+                    **_reference_style(reference_label, glabel, j, len(ref_groups)))
         if name == "pneumatic_trail":
             note_trail_gap(ax, test)
+        if reference_label == LAT100_CLOSED_FORM_LABEL and name in ("fy", "mz"):
+            _note_disk_offset(ax, test, name, xname)
         if bad.any():
             ax.plot(x[bad], y[bad], "rx", ms=7, label="not converged")
         if chatter.any():
@@ -170,66 +197,131 @@ def steady_figure(test: TestResult, scenario_name: str = "",
 def stationary_figure(test: TestResult, scenario_name: str = "",
                       reference: TestResult | None = None,
                       reference_label: str = CLOSED_FORM_LABEL) -> Figure:
-    """Stationary (adhesion) and sliding shares against theoretical slip |sigma| (Figs. 19, 23).
+    """Stationary (adhesion) and sliding shares, and the frictional power, against the
+    swept input (Figs. 19, 23).
 
-    ``|sigma| = |(kappa, tan alpha)| / (1 + kappa)`` [-]. When it does not vary (a camber
-    or speed sweep) the swept input is used as x axis instead. ``reference`` is drawn
-    dashed black, labelled ``reference_label``.
+    The x axis is that of :func:`steady_figure` (the last swept input in display units:
+    slip angle in deg, slip ratio signed, so braking and driving stay apart); a pure
+    slip-angle or slip-ratio sweep also gets the theoretical slip ``sigma`` on a top axis
+    (``tan(alpha)``, ``kappa / (1 + kappa)``). Top panel: the shares [-]; bottom panel:
+    the frictional power [W]. ``reference`` is drawn dashed, labelled ``reference_label``.
     """
     swept = _swept(test)
-    s, xlabel = _slip_magnitude(test), r"theoretical slip $|\sigma|$ [-]"
-    finite = s[np.isfinite(s)]
-    by_input = finite.size == 0 or np.ptp(finite) == 0
+    xname = swept[-1]
+    factor, unit, label, _ = DISPLAY[xname]
+    xlabel = f"{label} [{unit}]"
+    s = np.asarray(getattr(test, xname), dtype=np.float64) * factor
     reference = _matching(reference, test)
-    if by_input:
-        factor, unit, label, _ = DISPLAY[swept[-1]]
-        s, xlabel = getattr(test, swept[-1]) * factor, f"{label} [{unit}]"
-        rs = getattr(reference, swept[-1]) * factor if reference is not None else None
-    else:
-        rs = _slip_magnitude(reference) if reference is not None else None
-    fig = Figure(figsize=(9.0, 4.5), layout="constrained")
-    ax = fig.subplots()
-    groups = _groups(test, swept, key=np.nan_to_num(s, nan=np.inf))
+    rs = (np.asarray(getattr(reference, xname), dtype=np.float64) * factor
+          if reference is not None else None)
+    fig = Figure(figsize=(9.0, 6.8), layout="constrained")
+    ax, ax_p = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
+    groups = _groups(test, swept)
     lam = np.asarray(test.stationary_fraction, dtype=np.float64)
-    for i, (label, idx) in enumerate(groups):
-        tail = f", {label}" if label else ""
+    power = np.asarray(test.frictional_power, dtype=np.float64)
+    for i, (glabel, idx) in enumerate(groups):
+        tail = f", {glabel}" if glabel else ""
         c_stick, c_slide = ("C2", "C3") if len(groups) == 1 else (f"C{i % 10}",) * 2
         ax.plot(s[idx], lam[idx], "-o", ms=3, color=c_stick, label="stationary (adhesion)" + tail)
         ax.plot(s[idx], 1.0 - lam[idx], ":^", ms=3, color=c_slide,
                 label="non-stationary (sliding)" + tail)
+        ax_p.plot(s[idx], power[idx], "-o", ms=3, color=f"C{i % 10}",
+                  label=(glabel or test.method))
     if reference is not None and rs is not None:
         rlam = np.asarray(reference.stationary_fraction, dtype=np.float64)
-        for j, (_, idx) in enumerate(_groups(reference, swept, np.nan_to_num(rs, nan=np.inf))):
-            ax.plot(rs[idx], rlam[idx], label="_nolegend_" if j else reference_label,
-                    **REFERENCE_STYLE)
-            ax.plot(rs[idx], 1.0 - rlam[idx], label="_nolegend_", **REFERENCE_STYLE)
-    mark_ill_posed(ax, test)
-    ax.set_xlabel(xlabel)
+        rpow = np.asarray(reference.frictional_power, dtype=np.float64)
+        ref_groups = _groups(reference, swept)
+        for j, (glabel, idx) in enumerate(ref_groups):
+            style = _reference_style(reference_label, glabel, j, len(ref_groups))
+            ax.plot(rs[idx], rlam[idx], **style)
+            ax.plot(rs[idx], 1.0 - rlam[idx], **{**style, "label": "_nolegend_"})
+            if np.isfinite(rpow[idx]).any():
+                ax_p.plot(rs[idx], rpow[idx], **style)
+    for a in (ax, ax_p):
+        mark_ill_posed(a, test)
+        a.grid(True, alpha=0.4)
+    _theoretical_slip_axis(ax, test, swept)
     ax.set_ylabel("share of the loaded area [-]")
     ax.set_ylim(-0.04, 1.04)
-    ax.grid(True, alpha=0.4)
+    ax_p.set_ylabel("frictional power [W]")
+    ax_p.set_xlabel(xlabel)
     place_legend(ax, outside=True)  # the two shares cross: no free corner
+    place_legend(ax_p, outside=True)
     fig.suptitle(figure_title(scenario_name, test))
     return fig
+
+
+def _theoretical_slip_axis(ax, test: TestResult, swept: tuple[str, ...]) -> None:
+    """A top axis of theoretical slip sigma for a pure slip-angle (``tan alpha``, alpha
+    in deg) or slip-ratio (``kappa / (1 + kappa)``) sweep; nothing for other sweeps."""
+    if len(swept) != 1 or swept[0] not in ("slip_angle", "slip_ratio"):
+        return
+    other = test.slip_ratio if swept[0] == "slip_angle" else test.slip_angle
+    if np.any(np.asarray(other) != 0.0):
+        return
+    if swept[0] == "slip_angle":
+        def forward(deg):
+            return np.tan(np.radians(np.clip(deg, -89.9, 89.9)))
+
+        def inverse(sig):
+            return np.degrees(np.arctan(sig))
+        name = r"theoretical slip $\sigma_y = \tan\alpha$ [-]"
+    else:
+        def forward(k):
+            k = np.asarray(k, dtype=np.float64)
+            return k / np.maximum(1.0 + k, 1e-3)
+
+        def inverse(sig):
+            sig = np.asarray(sig, dtype=np.float64)
+            return sig / np.maximum(1.0 - sig, 1e-3)
+        name = r"theoretical slip $\sigma_x = \kappa/(1+\kappa)$ [-]"
+    top = ax.secondary_xaxis("top", functions=(forward, inverse))
+    top.set_xlabel(name)
+
+
+_INPUT_PANEL = (("slip_angle", "C0"), ("slip_ratio", "C1"), ("camber", "C4"))
+
+
+def _programme_inputs(test: TestResult) -> list[str]:
+    """The inputs of a transient that vary or are non-zero over the programme (slip
+    angle if none)."""
+    names = [n for n, _ in _INPUT_PANEL
+             if np.any(np.asarray(getattr(test, n), dtype=np.float64) != 0.0)]
+    return names or ["slip_angle"]
+
+
+def _identically_zero(name: str, *tests: TestResult | None) -> bool:
+    """Whether output ``name`` is exactly 0 at every point of every test given."""
+    return all(not np.any(np.asarray(getattr(t, name), dtype=np.float64) != 0.0)
+               for t in tests if t is not None)
 
 
 def transient_figure(test: TestResult, scenario_name: str = "",
                      reference: TestResult | None = None,
                      reference_label: str = CLOSED_FORM_LABEL,
                      length: float | None = None) -> Figure:
-    """F_x, F_y [N] and M_z [N m] of a transient test against rolled distance [mm].
+    """The input programme, and F_x, F_y [N] and M_z [N m] of a transient test, against
+    rolled distance [mm].
 
-    Each panel spans at least its zero floor (see :func:`steady_figure`), so a force that
-    is zero to rounding (F_x of a pure slip-angle step) is drawn flat, with a note.
+    Top panel: the inputs that are not 0 throughout (slip angle [deg], slip ratio [-],
+    camber [deg]; a second input on a right-hand axis). A force that is exactly 0 at
+    every step in the test and its reference (F_x of a pure slip-angle step) gets no panel;
+    a note in the top panel says so. Each other panel spans at least its zero floor (see
+    :func:`steady_figure`), so a force that is zero to rounding is drawn flat, with a
+    note.
     """
     if test.distance is None:
         raise ValueError(f"test {test.name!r} has no rolled distance")
     x = np.asarray(test.distance) * 1e3
     reference = _matching(reference, test)
     force, size = force_scale(test, reference), length_scale(test, length)
-    fig = Figure(figsize=(7.0, 7.6), layout="constrained")
-    axes = fig.subplots(3, 1, sharex=True)
-    for ax, name in zip(axes, ("fx", "fy", "mz"), strict=True):
+    outputs = [n for n in ("fx", "fy") if not _identically_zero(n, test, reference)]
+    left_out = [n for n in ("fx", "fy") if n not in outputs]
+    outputs.append("mz")
+    fig = Figure(figsize=(7.0, 2.3 * (len(outputs) + 1) + 0.7), layout="constrained")
+    axes = fig.subplots(len(outputs) + 1, 1, sharex=True)
+    _programme_panel(axes[0], test, x, left_out)
+    for ax, name in zip(axes[1:], outputs, strict=True):
         scale, ylabel = OUTPUTS[name]
         drawn = [getattr(test, name) * scale]
         ax.plot(x, drawn[0], "-", color="C0", label=test.method)
@@ -240,9 +332,29 @@ def transient_figure(test: TestResult, scenario_name: str = "",
         mark_ill_posed(ax, test)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.4)
-    place_legend(axes[0])
+    place_legend(axes[1])
     axes[-1].set_xlabel("rolled distance [mm]")
     fig.suptitle(figure_title(scenario_name, test))
     return fig
 
 
+def _programme_panel(ax, test: TestResult, x: NDArray[np.float64],
+                     left_out: list[str]) -> None:
+    """The input programme of a transient on ``ax`` (see :func:`transient_figure`)."""
+    names = _programme_inputs(test)
+    target = ax
+    for k, name in enumerate(names[:2]):
+        factor, unit, label, _ = DISPLAY[name]
+        color = dict(_INPUT_PANEL)[name]
+        if k == 1:
+            target = ax.twinx()
+        target.step(x, np.asarray(getattr(test, name)) * factor, where="post", color=color,
+                    label=label)
+        target.set_ylabel(f"{label} [{unit}]", color=color)
+    ax.set_title("input programme", fontsize="small")
+    ax.grid(True, alpha=0.4)
+    if left_out:
+        symbols = " and ".join({"fx": "$F_x$", "fy": "$F_y$"}[n] for n in left_out)
+        ax.text(0.99, 0.04, f"{symbols} = 0 exactly at every step: not drawn",
+                transform=ax.transAxes, ha="right", va="bottom", fontsize="small",
+                color="0.35")
