@@ -321,6 +321,7 @@ def transient_figure(test: TestResult, scenario_name: str = "",
     fig = Figure(figsize=(7.0, 2.3 * (len(outputs) + 1) + 0.7), layout="constrained")
     axes = fig.subplots(len(outputs) + 1, 1, sharex=True)
     _programme_panel(axes[0], test, x, left_out)
+    mark_ill_posed(axes[0], test)
     for ax, name in zip(axes[1:], outputs, strict=True):
         scale, ylabel = OUTPUTS[name]
         drawn = [getattr(test, name) * scale]
