@@ -17,7 +17,7 @@ from treadsim.result import ContactFields, Result, TestResult
 from .common import DEG, closed_form_label, figure_title, file_stem, machine_kind, save_figure
 from .curves import stationary_figure, steady_figure, transient_figure
 from .heat import MAP_SUFFIX, PATCH_MAPS, has_heat, heat_figure
-from .patch import patch_figure, plot_slip_speed_map, profile_figure
+from .patch import patch_figure, plot_slip_speed_map, profile_figure, tip_sliding_velocity
 
 __all__ = ["plot_result", "refuse_existing_files", "existing_figures"]
 
@@ -39,7 +39,9 @@ def plot_result(result: Result, out_dir: Path | str,
     test ``<test>_transient.png`` (and ``<test>_heat.png`` against rolled distance);
     with contact fields also ``<test>_patch.png`` and
     ``<test>_profile.png`` and the slip-speed map ``<test>_slip_speed.png`` (seed
-    Fig. 25) of point ``field_index`` (default: the point whose stationary share is
+    Fig. 25: the sliding speed of the bristle tips for Coulomb friction, from the power
+    density; the slip of the bristle bases otherwise; masked to the loaded cells, with an
+    arrow key) of point ``field_index`` (default: the point whose stationary share is
     nearest one half, where stick and slip both show). ``reference`` (default:
     ``result.references``) maps test names to closed-form results of the same points,
     overlaid dashed black on tests not themselves closed-form, labelled by
@@ -120,8 +122,20 @@ def _figure_jobs(result: Result, out: Path, reference: dict[str, TestResult] | N
             logger.warning("test %r (kind %s) has no rolled distance: no force figure",
                            test.name, test.kind)
         if test.fields is not None:
-            jobs += _patch_files(test, test.fields, name, field_index, out, stem)
+            jobs += _patch_files(test, test.fields, name, field_index, out, stem,
+                                 coulomb_mu(result))
     return jobs
+
+
+def coulomb_mu(result: Result) -> float | None:
+    """The constant friction coefficient of ``result``'s scenario (``friction.law =
+    "coulomb"``), or None for another law (then the tips' sliding speed cannot be had
+    from the power density, and the slip-speed map shows the bristle bases' slip)."""
+    resolved = result.resolved or {}
+    mu = resolved.get("friction.mu")
+    if resolved.get("friction.law") == "coulomb" and isinstance(mu, (int, float)):
+        return float(mu)
+    return None
 
 
 def _job(path: Path, figure: Callable[[], Figure]) -> tuple[Path, Callable[[], Path]]:
@@ -130,7 +144,7 @@ def _job(path: Path, figure: Callable[[], Figure]) -> tuple[Path, Callable[[], P
 
 
 def _patch_files(test: TestResult, f: ContactFields, scenario_name: str,
-                 field_index: int | None, out: Path, stem: str
+                 field_index: int | None, out: Path, stem: str, mu: float | None = None
                  ) -> list[tuple[Path, Callable[[], Path]]]:
     """The jobs of the patch map, deflection profile and slip-speed map of one point of
     ``test`` (``field_index``, default the point nearest half stick), as
@@ -145,14 +159,21 @@ def _patch_files(test: TestResult, f: ContactFields, scenario_name: str,
                         f"point {point}: alpha = {test.slip_angle[point] * DEG:.3g}"
                         f" deg, kappa = {test.slip_ratio[point]:.3g}")
     row = f.y.shape[-1] // 2
-    vs = np.stack([f.vsx[at], f.vsy[at]], axis=-1)
+    contact = np.asarray(f.qz[at]) > 0
+    tips = tip_sliding_velocity(f, at, mu) if mu is not None else None
+    if tips is not None:
+        vs, what, label = tips, "sliding speed of the bristle tips", "tip sliding speed $|v_t|$"
+    else:
+        vs = np.stack([f.vsx[at], f.vsy[at]], axis=-1)
+        what, label = "slip speed of the bristle bases", "slip speed $|v_s|$"
+    if not contact.any():
+        contact = None
     slip_path = out / f"{stem}_slip_speed.png"
     jobs = [_job(out / f"{stem}_patch.png", lambda: patch_figure(f, at, head)),
             _job(out / f"{stem}_profile.png",
                  lambda: profile_figure(f, at, row, _field_limit(f, at, row), head)),
             (slip_path, lambda: plot_slip_speed_map(f.x[at], f.y[at], vs, slip_path,
-                                                    f"{head}\nslip speed of the bristle "
-                                                    "bases"))]
+                                                    f"{head}\n{what}", contact, label))]
     for field, draw in PATCH_MAPS:      # temperature, power density, wear rate
         if getattr(f, field, None) is not None:
             jobs.append(_job(out / f"{stem}_{MAP_SUFFIX[field]}.png",

@@ -2,7 +2,8 @@
 
 :func:`patch_figure` maps the deflection magnitude with the stick cells hatched,
 :func:`profile_figure` draws the deflections along one row with the friction bound,
-:func:`slip_speed_figure` maps the slip speed of the bristle bases; a patch of a single
+:func:`slip_speed_figure` maps a sliding speed (of the bristle tips, from
+:func:`tip_sliding_velocity`, or the slip of the bases) with arrows and a key; a patch of a single
 row (the closed form, uniform across the width) is drawn as a profile along x.
 """
 
@@ -21,7 +22,7 @@ from treadsim.result import ContactFields
 from .common import cell_edges, save_figure
 
 __all__ = ["patch_figure", "row_patch_figure", "profile_figure", "slip_speed_figure",
-           "plot_slip_speed_map", "stick_cells"]
+           "plot_slip_speed_map", "stick_cells", "tip_sliding_velocity"]
 
 def _map_figure(x: NDArray[np.float64], y: NDArray[np.float64]) -> Figure:
     """A figure sized for an equal-aspect map over the spans of x and y [any unit]."""
@@ -165,15 +166,57 @@ def profile_figure(fields: ContactFields, index: int = -1, row: int | None = Non
     return fig
 
 
-def slip_speed_figure(x: ArrayLike, y: ArrayLike, vs: ArrayLike, title: str = "") -> Figure:
-    """Map of the slip speed |vs| [km/h] over the patch, arrows giving its direction.
+def tip_sliding_velocity(fields: ContactFields, index: int, mu: float
+                         ) -> NDArray[np.float64] | None:
+    """The sliding velocity of the bristle tips on the road [m/s] of point ``index``,
+    shape (n_y, n_x, 2), for a constant friction coefficient ``mu`` (Coulomb).
 
-    ``x`` (n_x,), ``y`` (n_y,) cell centres [m]; ``vs`` (n_y, n_x, 2) slip velocity [m/s].
+    Its magnitude is ``p / (mu q_z)`` from the frictional power density ``p = mu q_z v``
+    the solver stores (0 where a bristle sticks or is unloaded); its direction is that of
+    the friction force's reaction, ``-e / |e|`` (a sliding bristle's elastic force
+    balances friction, so its tip slides along minus its deflection). None when the
+    fields hold no power density.
+    """
+    power = getattr(fields, "frictional_power_density", None)
+    if power is None or not mu > 0:
+        return None
+    p = np.nan_to_num(np.asarray(power[index], dtype=np.float64), nan=0.0)
+    qz = np.asarray(fields.qz[index], dtype=np.float64)
+    speed = np.where(qz > 0, p / (mu * np.where(qz > 0, qz, 1.0)), 0.0)
+    e = np.stack([fields.ex[index], fields.ey[index]], axis=-1)
+    norm = np.hypot(e[..., 0], e[..., 1])
+    unit = -e / np.where(norm > 0, norm, 1.0)[..., None]
+    return speed[..., None] * unit
+
+
+def _nice(value: float) -> float:
+    """``value`` rounded down to 1, 2 or 5 times a power of ten (> 0)."""
+    exp = np.floor(np.log10(value))
+    for m in (5.0, 2.0, 1.0):
+        if m * 10**exp <= value:
+            return float(m * 10**exp)
+    return float(10**exp)
+
+
+def slip_speed_figure(x: ArrayLike, y: ArrayLike, vs: ArrayLike, title: str = "",
+                      contact: ArrayLike | None = None,
+                      label: str = "slip speed $|v_s|$") -> Figure:
+    """Map of a sliding speed |v| [km/h] over the patch, arrows giving its direction and
+    size, with a key arrow of a round speed.
+
+    ``x`` (n_x,), ``y`` (n_y,) cell centres [m]; ``vs`` (n_y, n_x, 2) velocity [m/s] (the
+    bristle bases' slip, or the tips' sliding from :func:`tip_sliding_velocity`).
+    ``contact`` (n_y, n_x) bool masks the map and the arrows to the loaded cells (an
+    elliptic patch is drawn as the ellipse); ``label`` names the quantity.
     """
     xm, ym = np.asarray(x, dtype=np.float64) * 1e3, np.asarray(y, dtype=np.float64) * 1e3
     v = np.asarray(vs, dtype=np.float64)
     if v.shape != (ym.size, xm.size, 2):
         raise ValueError(f"vs has shape {v.shape}, expected {(ym.size, xm.size, 2)}")
+    inside = (np.ones(v.shape[:2], dtype=bool) if contact is None
+              else np.asarray(contact, dtype=bool))
+    if inside.shape != v.shape[:2]:
+        raise ValueError(f"contact has shape {inside.shape}, expected {v.shape[:2]}")
     speed = np.hypot(v[..., 0], v[..., 1])
     if ym.size == 1:
         return _slip_speed_profile(xm, v[0], speed[0], title)
@@ -181,20 +224,29 @@ def slip_speed_figure(x: ArrayLike, y: ArrayLike, vs: ArrayLike, title: str = ""
     xe, ye = cell_edges(xm, width), cell_edges(ym, width)
     fig = _map_figure(xe, ye)
     ax = fig.subplots()
-    mesh = ax.pcolormesh(xe, ye, speed * 3.6, cmap="magma",
-                         shading="flat")
-    fig.colorbar(mesh, ax=ax, label="slip speed $|v_s|$ [km/h]")
+    shown = np.ma.masked_where(~inside, speed * 3.6)
+    mesh = ax.pcolormesh(xe, ye, shown, cmap="magma", shading="flat")
+    fig.colorbar(mesh, ax=ax, label=f"{label} [km/h]")
     sx, sy = -(-xm.size // 15), -(-ym.size // 15)       # at most 15 arrows a side
     step = [np.ptp(c) / max(c.size - 1, 1) * k for c, k in ((xm, sx), (ym, sy)) if c.size > 1]
-    length = 0.8 * min(step) if step else 1.0             # arrow length [mm]
-    safe = np.where(speed > 0, speed, 1.0)
-    ax.quiver(xm[::sx], ym[::sy], (v[..., 0] / safe)[::sy, ::sx], (v[..., 1] / safe)[::sy, ::sx],
-              color="cyan", pivot="mid", angles="xy", scale_units="xy", scale=1.0 / length,
-              width=0.004)
+    length = 0.8 * min(step) if step else 1.0             # longest arrow [mm]
+    vmax = float(np.max(np.where(inside, speed, 0.0)))
+    if vmax > 0:
+        sub = (slice(None, None, sy), slice(None, None, sx))
+        u = np.where(inside, v[..., 0], 0.0)[sub]
+        w = np.where(inside, v[..., 1], 0.0)[sub]
+        # an arrow of vmax is `length` mm long: scale in (m/s) per mm
+        q = ax.quiver(xm[::sx], ym[::sy], u, w, color="cyan", pivot="mid", angles="xy",
+                      scale_units="xy", scale=vmax / length, width=0.004)
+        key = _nice(vmax * 3.6)
+        ax.quiverkey(q, 0.98, 1.02, key / 3.6, f"{key:g} km/h", labelpos="W",
+                     coordinates="axes", color="k", fontproperties={"size": "small"})
+    ax.set_xlim(xe[0], xe[-1])
+    ax.set_ylim(ye[0], ye[-1])
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
-    ax.set_title(title or "slip speed")
+    ax.set_title(title or label)
     return fig
 
 
@@ -220,10 +272,11 @@ def _slip_speed_profile(xm: NDArray[np.float64], v: NDArray[np.float64],
 
 
 def plot_slip_speed_map(x: ArrayLike, y: ArrayLike, vs: ArrayLike, path: Path | str,
-                        title: str = "") -> Path:
+                        title: str = "", contact: ArrayLike | None = None,
+                        label: str = "slip speed $|v_s|$") -> Path:
     """Write :func:`slip_speed_figure` to the PNG ``path`` (parents created); returns it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    return save_figure(slip_speed_figure(x, y, vs, title), path)
+    return save_figure(slip_speed_figure(x, y, vs, title, contact, label), path)
 
 
