@@ -12,7 +12,7 @@ from treadsim.plots import files as plot_files
 from treadsim.plots.patch import tip_sliding_velocity
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "io"))
-from test_plots import ALPHA, FZ, make_fields, make_result, make_test  # noqa: E402
+from test_plots import ALPHA, make_fields, make_result, make_test  # noqa: E402
 
 
 def _texts(fig) -> str:
