@@ -85,12 +85,12 @@ def test_slip_speed_map_is_masked_to_the_contact_and_has_a_scale_key():
     np.testing.assert_allclose(data.compressed(), 1.8)          # 0.5 m/s inside
     quiver = [c for c in ax.collections if c.__class__.__name__ == "Quiver"][0]
     # arrows outside the contact are zero; inside they are the velocity itself
-    u, w = np.asarray(quiver.U), np.asarray(quiver.V)
-    sub = inside[::1, ::2]                            # 21 columns -> every 2nd arrow
-    np.testing.assert_allclose(u[~sub.ravel()], 0.0)
-    np.testing.assert_allclose(w[sub.ravel()], 0.4)
+    sub = inside[::1, ::2].ravel()                    # 21 columns -> every 2nd arrow
+    assert np.array_equal(np.ravel(quiver.Umask), ~sub)   # no arrows outside the contact
+    np.testing.assert_allclose(np.asarray(quiver.V)[sub], 0.4)
+    np.testing.assert_allclose(np.asarray(quiver.U)[sub], 0.3)
     keys = [a for a in ax.artists if a.__class__.__name__ == "QuiverKey"]
-    assert len(keys) == 1 and keys[0].text.get_text() == "1 km/h"   # 1.8 km/h -> 1
+    assert len(keys) == 1 and keys[0].text.get_text() == "arrow: 1 km/h"   # 1.8 km/h -> 1
     assert keys[0].U == pytest.approx(1.0 / 3.6)
 
 

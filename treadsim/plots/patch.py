@@ -24,11 +24,13 @@ from .common import cell_edges, save_figure
 __all__ = ["patch_figure", "row_patch_figure", "profile_figure", "slip_speed_figure",
            "plot_slip_speed_map", "stick_cells", "tip_sliding_velocity"]
 
-def _map_figure(x: NDArray[np.float64], y: NDArray[np.float64]) -> Figure:
-    """A figure sized for an equal-aspect map over the spans of x and y [any unit]."""
+def _map_figure(x: NDArray[np.float64], y: NDArray[np.float64],
+                min_width: float = 0.0) -> Figure:
+    """A figure sized for an equal-aspect map over the spans of x and y [any unit], at
+    least ``min_width`` [in] wide (room for a long title)."""
     xs, ys = max(float(np.ptp(x)), 1e-12), max(float(np.ptp(y)), 1e-12)
     scale = min(6.0 / xs, 4.5 / ys)
-    size = (max(xs * scale, 1.5) + 2.4, max(ys * scale, 1.0) + 1.8)
+    size = (max(xs * scale + 2.4, 1.5 + 2.4, min_width), max(ys * scale, 1.0) + 1.8)
     return Figure(figsize=size, layout="constrained")
 
 
@@ -233,20 +235,21 @@ def slip_speed_figure(x: ArrayLike, y: ArrayLike, vs: ArrayLike, title: str = ""
     vmax = float(np.max(np.where(inside, speed, 0.0)))
     if vmax > 0:
         sub = (slice(None, None, sy), slice(None, None, sx))
-        u = np.where(inside, v[..., 0], 0.0)[sub]
-        w = np.where(inside, v[..., 1], 0.0)[sub]
+        still = (~inside | (speed == 0.0))[sub]            # no arrow: a dot would do
+        u = np.ma.masked_where(still, np.where(inside, v[..., 0], 0.0)[sub])
+        w = np.ma.masked_where(still, np.where(inside, v[..., 1], 0.0)[sub])
         # an arrow of vmax is `length` mm long: scale in (m/s) per mm
         q = ax.quiver(xm[::sx], ym[::sy], u, w, color="cyan", pivot="mid", angles="xy",
                       scale_units="xy", scale=vmax / length, width=0.004)
         key = _nice(vmax * 3.6)
-        ax.quiverkey(q, 0.98, 1.02, key / 3.6, f"{key:g} km/h", labelpos="W",
-                     coordinates="axes", color="k", fontproperties={"size": "small"})
+        ax.quiverkey(q, 0.97, 0.03, key / 3.6, f"arrow: {key:g} km/h", labelpos="W",
+                     coordinates="figure", color="k", fontproperties={"size": "small"})
     ax.set_xlim(xe[0], xe[-1])
     ax.set_ylim(ye[0], ye[-1])
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
-    ax.set_title(title or label)
+    ax.set_title(title or label, fontsize="small")
     return fig
 
 
