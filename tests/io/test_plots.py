@@ -116,8 +116,9 @@ def _notes(ax) -> str:
 
 
 def test_rounding_noise_is_drawn_as_zero_in_a_transient():
-    """F_x of a pure slip-angle step is zero by construction; noise of 1e-15 N must show as a
-    flat zero on a span tied to the force scale, not as a chattering signal."""
+    """F_x of a pure slip-angle step is zero by construction; noise of 1e-15 N must not show
+    as a chattering signal: below the zero floor tied to the force scale it gets no panel
+    (issue 16), only a note."""
     dist = np.linspace(0.0, 0.02, 41)
     step = make_test("step", np.radians(5.0) * (dist > 0.002), kind=Kind.TRANSIENT, swept=(),
                      distance=dist)
@@ -127,11 +128,18 @@ def test_rounding_noise_is_drawn_as_zero_in_a_transient():
     force = max(FZ, np.max(np.abs(step.fy)))             # the largest force of the test [N]
     assert force == FZ                                    # F_y(5 deg) < F_z here
     fig = plots.transient_figure(step, length=A)
-    ax_in, ax_x, ax_y, ax_m = fig.axes                    # the input programme on top
+    # issue 16: no panel for F_x = 0 to rounding (below 1e-6 F_z); the input programme on
+    # top says so and how small it was
+    ax_in, ax_y, ax_m = fig.axes
     np.testing.assert_allclose(ax_in.get_lines()[0].get_ydata(), 5.0 * (dist > 0.002))
-    np.testing.assert_array_equal(ax_x.get_lines()[0].get_ydata(), noise)   # data unchanged
-    assert ax_x.get_ylim() == pytest.approx((-1e-6 * FZ, 1e-6 * FZ))
-    assert "F_x" in _notes(ax_x) and "= 0" in _notes(ax_x) and "6.2e-15" in _notes(ax_x)
+    assert np.max(np.abs(noise)) < 1e-6 * FZ
+    assert "F_x" in _notes(ax_in) and "= 0" in _notes(ax_in) and "6.2e-15" in _notes(ax_in)
+    assert "not drawn" in _notes(ax_in)
+    # F_x above the floor keeps its panel, drawn as it is
+    signal = 1e-3 * np.sin(np.arange(dist.size) * 1.7)
+    fig4 = plots.transient_figure(dataclasses.replace(step, fx=signal), length=A)
+    assert len(fig4.axes) == 4
+    np.testing.assert_array_equal(fig4.axes[1].get_lines()[0].get_ydata(), signal)
     # real signals keep their automatic span and get no note
     lo, hi = ax_y.get_ylim()
     assert lo <= 0.0 and hi >= np.max(step.fy) and hi - lo < 2 * np.max(step.fy)

@@ -290,10 +290,12 @@ def _programme_inputs(test: TestResult) -> list[str]:
     return names or ["slip_angle"]
 
 
-def _identically_zero(name: str, *tests: TestResult | None) -> bool:
-    """Whether output ``name`` is exactly 0 at every point of every test given."""
-    return all(not np.any(np.asarray(getattr(t, name), dtype=np.float64) != 0.0)
-               for t in tests if t is not None)
+def _zero_throughout(name: str, floor: float, *tests: TestResult | None) -> float | None:
+    """The largest |output ``name``| of the tests given when it is zero to rounding
+    (below ``floor``) at every point of each, else None."""
+    peak = max((peak_magnitude(getattr(t, name)) for t in tests if t is not None),
+               default=0.0)
+    return peak if peak < floor or peak == 0.0 else None
 
 
 def transient_figure(test: TestResult, scenario_name: str = "",
@@ -304,9 +306,10 @@ def transient_figure(test: TestResult, scenario_name: str = "",
     rolled distance [mm].
 
     Top panel: the inputs that are not 0 throughout (slip angle [deg], slip ratio [-],
-    camber [deg]; a second input on a right-hand axis). A force that is exactly 0 at
-    every step in the test and its reference (F_x of a pure slip-angle step) gets no panel;
-    a note in the top panel says so. Each other panel spans at least its zero floor (see
+    camber [deg]; a second input on a right-hand axis). A force that is 0 at every step
+    of the test and its reference, exactly or to rounding (below its zero floor: F_x of a
+    pure slip-angle step), gets no panel; a note in the top panel says so and how small
+    it was. Each other panel spans at least its zero floor (see
     :func:`steady_figure`), so a force that is zero to rounding is drawn flat, with a
     note.
     """
@@ -315,8 +318,10 @@ def transient_figure(test: TestResult, scenario_name: str = "",
     x = np.asarray(test.distance) * 1e3
     reference = _matching(reference, test)
     force, size = force_scale(test, reference), length_scale(test, length)
-    outputs = [n for n in ("fx", "fy") if not _identically_zero(n, test, reference)]
-    left_out = [n for n in ("fx", "fy") if n not in outputs]
+    zero = {n: _zero_throughout(n, zero_floor(n, force, size), test, reference)
+            for n in ("fx", "fy")}
+    outputs = [n for n in ("fx", "fy") if zero[n] is None]
+    left_out = {n: peak for n, peak in zero.items() if peak is not None}
     outputs.append("mz")
     fig = Figure(figsize=(7.0, 2.3 * (len(outputs) + 1) + 0.7), layout="constrained")
     axes = fig.subplots(len(outputs) + 1, 1, sharex=True)
@@ -340,7 +345,7 @@ def transient_figure(test: TestResult, scenario_name: str = "",
 
 
 def _programme_panel(ax, test: TestResult, x: NDArray[np.float64],
-                     left_out: list[str]) -> None:
+                     left_out: dict[str, float]) -> None:
     """The input programme of a transient on ``ax`` (see :func:`transient_figure`)."""
     names = _programme_inputs(test)
     target = ax
@@ -349,13 +354,16 @@ def _programme_panel(ax, test: TestResult, x: NDArray[np.float64],
         color = dict(_INPUT_PANEL)[name]
         if k == 1:
             target = ax.twinx()
-        target.step(x, np.asarray(getattr(test, name)) * factor, where="post", color=color,
+        target.plot(x, np.asarray(getattr(test, name)) * factor, "-", color=color,
                     label=label)
         target.set_ylabel(f"{label} [{unit}]", color=color)
     ax.set_title("input programme", fontsize="small")
     ax.grid(True, alpha=0.4)
-    if left_out:
-        symbols = " and ".join({"fx": "$F_x$", "fy": "$F_y$"}[n] for n in left_out)
-        ax.text(0.99, 0.04, f"{symbols} = 0 exactly at every step: not drawn",
-                transform=ax.transAxes, ha="right", va="bottom", fontsize="small",
-                color="0.35")
+    notes = []
+    for n, peak in left_out.items():
+        symbol = {"fx": "$F_x$", "fy": "$F_y$"}[n]
+        size = "exactly" if peak == 0.0 else rf"to rounding, |{symbol}| $\leq$ {peak:.2g} N"
+        notes.append(f"{symbol} = 0 ({size}) at every step: not drawn")
+    if notes:
+        ax.text(0.99, 0.04, "\n".join(notes), transform=ax.transAxes, ha="right",
+                va="bottom", fontsize="small", color="0.35")
