@@ -103,3 +103,37 @@ def test_every_figure_loads_in_headless_chromium(made, tmp_path):
     subprocess.run([*cmd[:-2], "--window-size=1000,1400", f"--screenshot={shot}",
                     out.resolve().as_uri()], capture_output=True, timeout=120)
     assert shot.stat().st_size > 10_000
+
+
+def test_pdf_without_chromium_is_refused_before_work(tmp_path, capsys, monkeypatch):
+    from treadsim.report import pdf
+
+    p = _small_inputs(tmp_path)
+    monkeypatch.setattr(pdf, "find_chromium", lambda: None)
+    assert cli.main(_args(p, tmp_path / "r.html", "--pdf")) == 2
+    err = capsys.readouterr().err
+    assert "needs chromium" in err and "[1/3]" not in err
+    assert not (tmp_path / "r.html").exists()
+
+
+@pytest.mark.slow
+def test_without_a_closed_form_start_the_bristle_fit_starts_from_the_base(tmp_path,
+                                                                         monkeypatch):
+    """A base scenario the closed form cannot honour (e.g. an elastic carcass): the page
+    says so and shows the bristle fit alone."""
+    from treadsim.errors import TreadsimError
+    from treadsim.report import pipeline
+
+    real = pipeline.fit_scenario
+
+    def no_closed_form(*args, **kwargs):
+        if args[4] == "closed-form":
+            raise TreadsimError("closed-form cannot honour this scenario")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "fit_scenario", no_closed_form)
+    p = _small_inputs(tmp_path)
+    out = tmp_path / "r.html"
+    assert cli.main(_args(p, out)) == 0
+    page = out.read_text(encoding="utf-8")
+    assert "no closed-form start" in page and page.count("data:image/png;base64,") == 2

@@ -24,7 +24,7 @@ def build_page(report: ReportData) -> str:
     from .figures import fit_comparison_figure, png_bytes, road_figure
     from .html import render_page
 
-    assert report.closed_form is not None and report.bristle is not None
+    assert report.bristle is not None
     figures = [("Fit: data, closed form (start) and bristle solver, residuals",
                 png_bytes(fit_comparison_figure(report.closed_form, report.bristle)))]
     if report.sweeps:

@@ -36,30 +36,34 @@ def _slip(kind: str) -> tuple[float, str]:
         1.0, r"slip ratio $\kappa$ [-]")
 
 
-def fit_comparison_figure(closed: FitResult, bristle: FitResult) -> Figure:
+def fit_comparison_figure(closed: FitResult | None, bristle: FitResult) -> Figure:
     """Data, both fitted models and both residuals, one column per curve.
 
     Top: measured points and the two fitted curves (closed form labelled "at the contact
     centre, no path curvature"; bristle "on the scenario's kinematics"). Bottom: the
-    residuals (data - model) of both fits with the bristle fit's +-2 s band.
+    residuals (data - model) of both fits with the bristle fit's +-2 s band. Without a
+    closed-form fit (None) only the bristle fit is drawn.
     """
     n = len(bristle.curves)
     fig = Figure(figsize=(6.4 * n, 6.0), layout="constrained")
     axes = fig.subplots(2, n, sharex="col", squeeze=False, height_ratios=(3, 1.4))
-    for j, (cc, bc) in enumerate(zip(closed.curves, bristle.curves, strict=True)):
+    closed_curves = closed.curves if closed is not None else (None,) * n
+    for j, (cc, bc) in enumerate(zip(closed_curves, bristle.curves, strict=True)):
         f, xlabel = _slip(bc.curve.slip_kind)
         top, bottom = axes[0, j], axes[1, j]
         x = bc.slip * f
         top.plot(x, bc.measured, ".", color="0.35", ms=4, label="data")
-        top.plot(x, cc.model, "--", color="tab:orange",
-                 label="closed form fit (at the contact centre, no path curvature)")
+        if cc is not None:
+            top.plot(x, cc.model, "--", color="tab:orange",
+                     label="closed form fit (at the contact centre, no path curvature)")
         top.plot(x, bc.model, "-", color="tab:blue", label="bristle fit (scenario kinematics)")
         top.set_ylabel(f"{bc.curve.force_name} [N]")
         top.set_title(f"{bc.curve.source.name}: {bc.curve.load:g} N, "
                       f"{bc.curve.speed * 3.6:.3g} km/h")
         top.legend(fontsize=8)
         top.grid(alpha=0.3)
-        bottom.plot(x, cc.residuals, ".", color="tab:orange", ms=3, label="closed form")
+        if cc is not None:
+            bottom.plot(x, cc.residuals, ".", color="tab:orange", ms=3, label="closed form")
         bottom.plot(x, bc.residuals, ".", color="tab:blue", ms=3, label="bristle")
         s = bristle.residual_sd * (bc.sigma or 1.0)
         bottom.axhspan(-2 * s, 2 * s, color="tab:blue", alpha=0.12, label=r"bristle $\pm 2s$")

@@ -80,21 +80,25 @@ def _img(png: bytes, alt: str) -> str:
     return f'<p><img alt="{_e(alt)}" src="data:image/png;base64,{data}"></p>\n'
 
 
-def _fit_section(closed: FitResult, bristle: FitResult) -> str:
+def _fit_section(closed: FitResult | None, bristle: FitResult) -> str:
     rows = []
-    for c, b in zip(closed.params, bristle.params, strict=True):
-        rows.append([b.name, c.text(), b.text(), b.unit or "-"])
-    for c, b in zip(closed.derived, bristle.derived, strict=True):
+    for k, b in enumerate(bristle.params):
+        c = closed.params[k].text() if closed is not None else "-"
+        rows.append([b.name, c, b.text(), b.unit or "-"])
+    for k, b in enumerate(bristle.derived):
+        c = "-"
+        if closed is not None and k < len(closed.derived):
+            c = f"{closed.derived[k].value:.6g} +- {closed.derived[k].stderr:.2g}"
         rows.append([f"{b.name} at {b.load:g} N" if b.load is not None else b.name,
-                     f"{c.value:.6g} +- {c.stderr:.2g}", f"{b.value:.6g} +- {b.stderr:.2g}",
-                     b.unit])
+                     c, f"{b.value:.6g} +- {b.stderr:.2g}", b.unit])
     out = ['<table id="fitted-values"><thead><tr><th>value</th><th>closed form (start)</th>'
            '<th>bristle (fitted)</th><th>unit</th></tr></thead><tbody>']
     for r in rows:
         out.append("<tr>" + "".join(f"<td>{_e(v)}</td>" for v in r) + "</tr>")
     out.append("</tbody></table>")
     quality = [[m.method, f"{m.residual_rms:.4g}", f"{m.residual_sd:.4g}", m.dof, m.nfev,
-                "yes" if m.success else f"no ({m.message})"] for m in (closed, bristle)]
+                "yes" if m.success else f"no ({m.message})"]
+               for m in (closed, bristle) if m is not None]
     out.append(table(["fit", "residual RMS [N]", "s", "dof", "model evaluations",
                       "converged"], quality, "fit-quality"))
     names = list(bristle.names)
@@ -105,7 +109,7 @@ def _fit_section(closed: FitResult, bristle: FitResult) -> str:
     per_curve = [[c.curve.source.name, c.test, len(c.slip), f"{c.rms:.4g}"]
                  for c in bristle.curves]
     out.append(table(["curve", "test", "points", "bristle RMS [N]"], per_curve))
-    warnings = [*closed.warnings, *bristle.warnings]
+    warnings = [*(closed.warnings if closed is not None else ()), *bristle.warnings]
     if warnings:
         out.append("<ul>" + "".join(f'<li class="warn">{_e(w)}</li>' for w in warnings)
                    + "</ul>")
@@ -145,7 +149,7 @@ def render_page(report: ReportData, figures: Sequence[tuple[str, bytes]],
 
     ``figures`` are (caption, PNG bytes) pairs, embedded in order.
     """
-    assert report.closed_form is not None and report.bristle is not None
+    assert report.bristle is not None
     i = report.inputs
     when = (generated or datetime.now(UTC)).strftime("%Y-%m-%d %H:%M UTC")
     compounds = sorted({c.compound for c in report.curves})
@@ -169,6 +173,7 @@ def render_page(report: ReportData, figures: Sequence[tuple[str, bytes]],
              f"solver on the {_e(report.base.machine.kind)} kinematics of the base "
              "scenario gives the fitted values. Uncertainties are standard uncertainties "
              "(linearised, scaled by the observed scatter).</p>",
+             "".join(f'<p class="warn">{_e(n)}</p>' for n in report.notes),
              _fit_section(report.closed_form, report.bristle),
              _truth_section(report)]
     for caption, png in figures[:1]:

@@ -27,7 +27,7 @@ from typing import Any
 
 from ..analysis.fit import FitResult, dumps_toml, fit_scenario
 from ..analysis.measured import MeasuredCurve, read_curve
-from ..errors import ScenarioError
+from ..errors import ScenarioError, TreadsimError
 from ..result import TestResult
 from ..scenario_schema import Scenario
 from ..solve import load_scenario, loads_scenario, solve
@@ -64,10 +64,12 @@ class ReportData:
     Attributes:
         inputs: the inputs; curves: the measured curves read.
         base, road: the base and road scenarios as given.
-        closed_form: the closed-form fit (the start); bristle: the bristle fit.
+        closed_form: the closed-form fit (the start; None when the closed form cannot
+            honour the base scenario); bristle: the bristle fit.
         road_text: the road scenario with the fitted compound (TOML).
         sweeps: the road tests solved (slip-angle and slip-ratio sweeps).
         carried: the compound values written into the road scenario, key -> text.
+        notes: one-line notes for the page (e.g. no closed-form start).
     """
 
     inputs: ReportInputs
@@ -79,6 +81,7 @@ class ReportData:
     road_text: str = ""
     sweeps: list[RoadSweep] = field(default_factory=list)
     carried: dict[str, str] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -136,13 +139,22 @@ def run_pipeline(report: ReportData, progress: Callable[[str], None]) -> ReportD
     i = report.inputs
     n = sum(len(c) for c in report.curves)
     progress(f"[1/3] closed-form fit of {', '.join(i.params)} to {n} points")
-    report.closed_form = fit_scenario(report.base, report.curves, list(i.tests),
-                                      list(i.params), "closed-form", sigma=_sigma(i.sigma))
-    start = {p.name: p.value for p in report.closed_form.params}
+    start: dict[str, float] | None = None
+    try:
+        report.closed_form = fit_scenario(report.base, report.curves, list(i.tests),
+                                          list(i.params), "closed-form",
+                                          sigma=_sigma(i.sigma))
+        start = {p.name: p.value for p in report.closed_form.params}
+        began = ", ".join(f"{p.name} = {p.text()}" for p in report.closed_form.params)
+    except TreadsimError as err:   # e.g. an elastic carcass: the closed form cannot honour it
+        report.closed_form = None
+        report.notes.append(f"no closed-form start ({err}); the bristle fit started from "
+                            "the base scenario's values")
+        began = "the base scenario's values (no closed-form start)"
     progress(f"[2/3] bristle fit on the {report.base.machine.kind} kinematics, started from "
-             + ", ".join(f"{p.name} = {p.text()}" for p in report.closed_form.params))
+             + began)
     report.bristle = fit_scenario(report.base, report.curves, list(i.tests), list(i.params),
-                                  "bristle", initial=start, grid=i.grid,
+                                  "bristle", initial=start, grid=i.grid, warm_start=False,
                                   sigma=_sigma(i.sigma), threads=i.threads)
     report.road_text, report.carried = road_scenario_text(report.road, report.bristle)
     names = road_tests(report.road)
