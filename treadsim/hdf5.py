@@ -2,7 +2,8 @@
 
 Layout (the contract):
 
-* root attributes ``treadsim_version``, ``scenario`` (the TOML text as read),
+* root attributes ``format_version`` (:data:`FORMAT_VERSION`), ``treadsim_version``,
+  ``scenario`` (the TOML text as read),
   ``scenario_sha256``, ``scenario_name``, ``created``, ``status``, ``message``,
   ``compile_time`` and ``run_time`` [s], ``machine_kind`` ("flat" or "lat100") and
   ``test_order`` (the test names in scenario order; HDF5 groups list alphabetically);
@@ -12,15 +13,22 @@ Layout (the contract):
 * ``/tests/<name>/`` with attributes ``kind``, ``method``, ``swept`` (comma-separated
   input names), ``status``, ``message``, ``run_time``, and the 1-D datasets of
   :data:`treadsim.result.SERIES` (among them ``half_length`` and, for an elastic carcass,
-  the carcass stiffnesses per point), each with ``units`` and ``description``. The sweep
-  axis (each swept input; ``point`` when nothing is swept) or, for transients, the
-  ``distance`` (and ``time``) is attached to every dataset as a dimension scale;
+  the carcass stiffnesses per point), each with ``units``, ``description`` and
+  ``long_name``. Every dataset lies on one axis, a dimension scale (a netCDF dimension):
+  the swept input of a one-input sweep, the ``distance`` of a transient, else ``point``
+  (the index of the operating point: no sweep, or a grid of two or more swept inputs,
+  stored flat in C order of :data:`treadsim.points.SWEEPABLE`). The inputs that vary
+  along ``point`` (and a transient's ``time``) are named in each other dataset's
+  ``coordinates`` attribute, so that ``xarray.open_dataset(path, group="tests/<name>",
+  engine="h5netcdf")`` has one dimension and those inputs as its coordinates;
 * optional ``/tests/<name>/fields/``: ``x``, ``y`` and the patch fields of
-  :class:`treadsim.result.ContactFields`;
+  :class:`treadsim.result.ContactFields`, each with ``units`` and a ``long_name``, on
+  dimension scales: the test's axis when there is a field per point (else ``snapshot``,
+  an index), ``x_cell`` and ``y_cell`` (cell indices);
 * optional ``/references/<name>/``: the closed-form reference of steady test ``<name>``
   (:attr:`treadsim.result.Result.references`), laid out as a ``/tests/<name>/`` group.
 
-Files written before ``machine_kind`` existed lack the last three facts and the half
+Files written before ``machine_kind`` existed (format 1) lack the last three facts and the half
 lengths; :func:`read_result` derives them from the stored scenario text
 (:func:`treadsim.hdf5_legacy.legacy_facts`), the only place that text is parsed.
 
@@ -53,9 +61,18 @@ from .output_paths import publish_bytes
 from .quoting import quoted
 from .result import SERIES, ContactFields, Result, RunStats, Status, TestKind, TestResult
 
-__all__ = ["write_result", "result_image", "read_result"]
+__all__ = ["FORMAT_VERSION", "write_result", "result_image", "read_result", "format_version"]
 
 logger = logging.getLogger(__name__)
+
+FORMAT_VERSION = 3
+"""The root attribute ``format_version`` of files written now. 1: no ``machine_kind``
+(the facts come from the scenario text); 2 (unmarked): ``machine_kind``, ``test_order``,
+``/scenario_resolved``, ``half_length``, ``/references``, every swept input a dimension
+scale of the one axis; 3: one dimension scale per test (``point`` for a sweep of two or
+more inputs, the others coordinates), contact fields with dimension scales and labels.
+Files of every version are read; a newer version is read as far as this treadsim knows
+it (said at INFO level)."""
 
 RESOLVED_UNITS = "SI (m, kg, s, N, Pa, rad, K and their products); angles in rad"
 """The ``units`` note of ``/scenario_resolved`` (every value there is in SI units)."""
@@ -104,7 +121,7 @@ def _write_root(f: h5py.File, r: Result) -> None:
              "scenario_sha256": r.scenario_sha256, "scenario_name": r.scenario_name,
              "created": r.created, "status": str(r.status), "message": r.message,
              "compile_time": r.stats.compile_time, "run_time": r.stats.run_time,
-             "machine_kind": r.machine_kind,
+             "machine_kind": r.machine_kind, "format_version": FORMAT_VERSION,
              "test_order": np.array([t.name for t in r.tests], dtype=h5py.string_dtype())}
     f.attrs.update(attrs)
 
@@ -122,7 +139,14 @@ def _write_resolved(g: h5py.Group, resolved: Mapping[str, float | int | str | bo
 
 
 def _write_test(g: h5py.Group, t: TestResult, run_time: float | None) -> None:
-    """Attributes, SERIES datasets with their dimension scales and the fields of ``t``."""
+    """Attributes, SERIES datasets on their one axis, and the fields of ``t``.
+
+    Every series is 1-D on one axis, one dimension scale (netCDF: one dimension): the
+    swept input of a one-input sweep, ``distance`` of a transient, else ``point`` (the
+    index of the operating point). The other inputs that vary (a second swept input, a
+    transient's ``time``) are named in each dataset's ``coordinates`` attribute, so that
+    netCDF readers (xarray) take them as coordinates along that axis.
+    """
     g.attrs.update({"kind": str(t.kind), "method": t.method, "swept": ",".join(t.swept),
                     "status": str(t.status), "message": t.message,
                     "run_time": float(run_time or 0.0)})
@@ -135,31 +159,86 @@ def _write_test(g: h5py.Group, t: TestResult, run_time: float | None) -> None:
         ds = g.create_dataset(name, data=data)
         ds.attrs["units"] = unit
         ds.attrs["description"] = description
+        ds.attrs["long_name"] = description
         datasets[attr] = ds
-    if t.kind is TestKind.TRANSIENT:
-        scales = [datasets[k] for k in ("distance", "time") if k in datasets]
-    elif t.swept:
-        scales = [datasets[k] for k in t.swept]
+    axis_key, coordinates = _axis_of(t)
+    if axis_key is None:
+        axis = g.create_dataset("point", data=np.arange(t.n_points))
+        axis.attrs["units"] = "1"
+        axis.attrs["description"] = axis.attrs["long_name"] = "index of the operating point"
     else:
-        point = g.create_dataset("point", data=np.arange(t.n_points))
-        point.attrs["units"] = "1"
-        point.attrs["description"] = "index of the operating point"
-        scales = [point]
-    for s in scales:
-        s.make_scale(s.name.rsplit("/", 1)[-1])
-    for ds in datasets.values():
-        if ds not in scales:
-            for s in scales:
-                ds.dims[0].attach_scale(s)
+        axis = datasets[axis_key]
+    axis.make_scale(axis.name.rsplit("/", 1)[-1])
+    coordinate_names = " ".join(SERIES[k][0] for k in coordinates if k in datasets)
+    for attr, ds in datasets.items():
+        if ds is axis:
+            continue
+        ds.dims[0].attach_scale(axis)
+        if coordinate_names and attr not in coordinates:
+            ds.attrs["coordinates"] = coordinate_names
     if t.fields is not None:
-        fg = g.create_group("fields")
-        for name, unit in (ContactFields.UNITS | ContactFields.OPTIONAL_UNITS).items():
-            if getattr(t.fields, name) is None:
-                continue
-            data = np.asarray(getattr(t.fields, name))
-            ds = fg.create_dataset(name, data=data.astype(np.uint8) if data.dtype == np.bool_
-                                   else data, compression="gzip" if data.size > 4096 else None)
-            ds.attrs["units"] = unit
+        _write_fields(g.create_group("fields"), t.fields, axis if
+                      np.asarray(t.fields.x).shape[0] == t.n_points else None)
+
+
+def _axis_of(t: TestResult) -> tuple[str | None, tuple[str, ...]]:
+    """The attribute of the series that is the axis of ``t`` (None: a ``point`` index)
+    and the attributes of the inputs that are coordinates along it."""
+    if t.kind is TestKind.TRANSIENT:
+        return "distance", ("time",) if t.time is not None else ()
+    if len(t.swept) == 1:
+        return t.swept[0], ()
+    return None, tuple(t.swept)
+
+
+FIELD_LABELS = {"x": "longitudinal position of the cell centre",
+                "y": "lateral position of the cell centre",
+                "ex": "longitudinal bristle deflection", "ey": "lateral bristle deflection",
+                "stick": "cell sticks (1) or slides (0)", "qz": "vertical pressure",
+                "vsx": "longitudinal slip velocity of the bristle base",
+                "vsy": "lateral slip velocity of the bristle base",
+                "limit": "friction bound of the deflection magnitude mu(0) q_z / k",
+                "temperature": "bristle-tip temperature",
+                "frictional_power_density": "frictional power per unit area",
+                "wear_rate": "tread depth abraded per second"}
+"""The ``long_name`` of each contact field."""
+
+
+def _write_fields(fg: h5py.Group, fields: ContactFields, axis: h5py.Dataset | None) -> None:
+    """The contact fields, each with units, a label and dimension scales.
+
+    Dimensions: the points (the test's axis when there is a field per point, else a
+    ``snapshot`` index), ``x_cell`` and ``y_cell`` (cell indices along x and y); ``x``
+    is (point, x_cell), ``y`` (point, y_cell), the others (point, y_cell, x_cell).
+    """
+    x = np.asarray(fields.x)
+    y = np.asarray(fields.y)
+    scales = {}
+    for name, size, label in (("snapshot", x.shape[0], "index of the stored state"),
+                              ("x_cell", x.shape[1], "index of the cell along x"),
+                              ("y_cell", y.shape[1], "index of the cell along y")):
+        if name == "snapshot" and axis is not None:
+            scales[name] = axis
+            continue
+        s = fg.create_dataset(name, data=np.arange(size))
+        s.attrs["units"] = "1"
+        s.attrs["description"] = s.attrs["long_name"] = label
+        s.make_scale(name)
+        scales[name] = s
+    for name, unit in (ContactFields.UNITS | ContactFields.OPTIONAL_UNITS).items():
+        if getattr(fields, name) is None:
+            continue
+        data = np.asarray(getattr(fields, name))
+        ds = fg.create_dataset(name, data=data.astype(np.uint8) if data.dtype == np.bool_
+                               else data, compression="gzip" if data.size > 4096 else None)
+        ds.attrs["units"] = unit
+        ds.attrs["description"] = ds.attrs["long_name"] = FIELD_LABELS.get(name, name)
+        dims = {"x": ("snapshot", "x_cell"), "y": ("snapshot", "y_cell")}.get(
+            name, ("snapshot", "y_cell", "x_cell"))
+        if data.ndim != len(dims):
+            continue
+        for i, dim in enumerate(dims):
+            ds.dims[i].attach_scale(scales[dim])
 
 
 def read_result(path: str | Path) -> Result:
@@ -198,6 +277,10 @@ def _read_file(rf: ResultsFile) -> Result:
         found = ", ".join(list(f)[:5]) or "nothing"
         raise ResultsFileError(rf.source, "not a treadsim results file (no /tests group and "
                                f"no treadsim_version attribute; found {quoted(found)})")
+    version = _format_version(rf)
+    if version > FORMAT_VERSION:
+        logger.info("%s: format version %d is newer than this treadsim's (%d): read as far "
+                    "as known", rf.source, version, FORMAT_VERSION)
     text = {k: rf.text(f, k) or "" for k in _ROOT_TEXT}
     status = rf.choice(f, "status", Status)
     compile_time, run_time = rf.number(f, "compile_time"), rf.number(f, "run_time")
@@ -235,6 +318,26 @@ def _read_file(rf: ResultsFile) -> Result:
         scenario_sha256=text["scenario_sha256"], treadsim_version=text["treadsim_version"],
         created=text["created"], machine_kind=kind, resolved=resolved,
         references={n: references[n] for n in _in_order(references, order)})
+
+
+def _format_version(rf: ResultsFile) -> int:
+    """The root attribute ``format_version``, or 2 / 1 for an unmarked file with / without
+    ``machine_kind`` (see :data:`FORMAT_VERSION`)."""
+    if "format_version" not in rf.f.attrs:
+        return 2 if "machine_kind" in rf.f.attrs else 1
+    value = rf.attr(rf.f, "format_version")
+    if (isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer)
+            or int(value) < 1):
+        raise rf.error("/", "attribute 'format_version': expected an integer >= 1, found "
+                       f"{describe(value)}")
+    return int(value)
+
+
+def format_version(path: str | Path) -> int:
+    """The format version of the results file at ``path`` (see :data:`FORMAT_VERSION`)."""
+    source = str(path)
+    with open_results_file(path) as f:
+        return _format_version(ResultsFile(f, source))
 
 
 _ROOT_TEXT = ("treadsim_version", "scenario", "scenario_sha256", "scenario_name", "created",

@@ -84,7 +84,9 @@ def test_new_file_stores_the_facts_readers_need(tmp_path, solved_a):
         g = f["tests/a-load-sweep"]
         assert g["half_length"].attrs["units"] == "m"
         assert g["carcass_stiffness_yaw"].attrs["units"] == "N*m/rad"
-        assert {"load", "slip_angle"} <= set(g["half_length"].dims[0].keys())
+        # format 3: a two-input sweep is on one "point" axis, its inputs coordinates
+        assert set(g["half_length"].dims[0].keys()) == {"point"}
+        assert set(g["half_length"].attrs["coordinates"].split()) == {"load", "slip_angle"}
         assert_array_equal(g["half_length"][()], half_length_by_hand(g["load"][()]))
         assert set(f["references"]) == set(solved_a.references)
         ref = f["references/alpha-sweep"]

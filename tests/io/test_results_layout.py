@@ -1,0 +1,125 @@
+"""The results file opens in netCDF tools: one axis per test, fields with dimensions.
+
+``xarray.open_dataset(path, group=..., engine="h5netcdf")`` (exactly the call a user
+makes) must read a two-input sweep as one ``point`` dimension with both inputs as
+coordinates (the bug was dims ``{slip_angle: 305, load: 305}``), a transient on
+``distance`` with ``time`` a coordinate, and contact fields on (point, y_cell, x_cell).
+Expected values come from the scenario file (5 loads x 61 slip angles, the first swept
+input in C order varying slowest) and from arrays built by hand.
+"""
+
+import dataclasses
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import xarray as xr
+from numpy.testing import assert_array_equal
+
+import treadsim
+from treadsim.hdf5 import FORMAT_VERSION, format_version
+from treadsim.result import ContactFields, TestKind
+
+SCENARIOS = Path(__file__).parents[2] / "scenarios"
+OLD_FILE = Path(__file__).with_name("data") / "lat100_small.h5"
+LOADS = [35.0, 55.0, 75.0, 95.0, 115.0]                   # load-sweep of compound A [N]
+ALPHAS = np.radians(np.linspace(0.0, 60.0, 61))            # its slip angles [rad]
+
+
+@pytest.fixture(scope="module")
+def compound_a_file(tmp_path_factory):
+    scenario = treadsim.load_scenario(SCENARIOS / "lat100_compound_A.toml")
+    result = treadsim.solve(scenario, method="closed-form")
+    return treadsim.write_result(result, tmp_path_factory.mktemp("A") / "A.h5"), result
+
+
+def test_two_input_sweep_is_one_point_axis_with_both_inputs_as_coordinates(compound_a_file):
+    path, _ = compound_a_file
+    ds = xr.open_dataset(path, group="tests/load-sweep", engine="h5netcdf")
+    assert dict(ds.sizes) == {"point": 5 * 61}
+    assert ds["Fy"].dims == ("point",)
+    assert {"load", "slip_angle"} <= set(ds.coords)
+    assert_array_equal(ds["load"].values, np.repeat(LOADS, 61))
+    np.testing.assert_allclose(ds["slip_angle"].values, np.tile(ALPHAS, 5), atol=1e-15)
+    assert ds["Fy"].attrs["units"] == "N" and ds["load"].attrs["units"] == "N"
+    grid = ds.set_index(point=["load", "slip_angle"]).unstack("point")
+    assert grid["Fy"].dims == ("load", "slip_angle")
+    assert grid["Fy"].shape == (5, 61)
+    assert_array_equal(grid["load"].values, LOADS)
+
+
+def test_one_input_sweep_keeps_its_input_as_the_dimension(compound_a_file):
+    path, result = compound_a_file
+    ds = xr.open_dataset(path, group="tests/alpha-sweep", engine="h5netcdf")
+    n = result.tests[0].n_points
+    assert dict(ds.sizes) == {"slip_angle": n}
+    assert ds["Mz"].dims == ("slip_angle",)
+
+
+def test_two_input_sweep_reads_back_unchanged(compound_a_file):
+    path, result = compound_a_file
+    back = treadsim.read_result(path)
+    for got, want in zip(back.tests, result.tests, strict=True):
+        assert got.swept == want.swept
+        assert_array_equal(got.fy, want.fy)
+        assert_array_equal(got.half_length, want.half_length)
+    assert format_version(path) == FORMAT_VERSION == 3
+
+
+def test_old_files_read_with_their_format_version():
+    assert format_version(OLD_FILE) == 2
+    result = treadsim.read_result(OLD_FILE)
+    assert [t.name for t in result.tests] == ["step", "alpha-sweep"]
+
+
+def test_bad_format_version_is_refused_and_newer_is_read(tmp_path, compound_a_file):
+    path, _ = compound_a_file
+    for value, refused in ((np.float64(3.5), True), ("3", True), (0, True), (99, False)):
+        copy = tmp_path / "v.h5"
+        copy.write_bytes(Path(path).read_bytes())
+        with h5py.File(copy, "r+") as f:
+            f.attrs["format_version"] = value
+        if refused:
+            with pytest.raises(treadsim.errors.ResultsFileError, match="format_version"):
+                treadsim.read_result(copy)
+        else:
+            assert len(treadsim.read_result(copy).tests) == 2
+
+
+def _transient_with_fields(result):
+    """A 3-point transient of the first test's values with hand-made fields of
+    1 snapshot on 2 x 4 cells."""
+    t = result.tests[0]
+    pick = {k: v[:3] for k, v in t.series().items()}
+    n_y, n_x = 2, 4
+    x = np.linspace(-1e-3, 1e-3, n_x)[None, :]
+    y = np.array([[-2e-3, 2e-3]])
+    cells = np.arange(n_y * n_x, dtype=float).reshape(1, n_y, n_x)
+    fields = ContactFields(x=x, y=y, ex=cells, ey=-cells, stick=cells > 3, qz=cells * 1e5,
+                           vsx=cells, vsy=cells, limit=cells + 1)
+    return dataclasses.replace(t, name="step", kind=TestKind.TRANSIENT, swept=(),
+                               distance=np.array([0.0, 1e-3, 2e-3]),
+                               time=np.array([0.0, 1e-3, 2e-3]) / 1.03, fields=fields,
+                               **{k: v for k, v in pick.items()
+                                  if k not in ("distance", "time")})
+
+
+def test_transient_is_on_distance_and_fields_have_labelled_dimensions(tmp_path,
+                                                                      compound_a_file):
+    _, result = compound_a_file
+    step = _transient_with_fields(result)
+    path = treadsim.write_result(dataclasses.replace(result, tests=(step,), references={}),
+                                 tmp_path / "T.h5")
+    ds = xr.open_dataset(path, group="tests/step", engine="h5netcdf")
+    assert dict(ds.sizes) == {"distance": 3}
+    assert "time" in ds.coords and ds["Fy"].dims == ("distance",)
+    fields = xr.open_dataset(path, group="tests/step/fields", engine="h5netcdf")
+    assert dict(fields.sizes) == {"snapshot": 1, "y_cell": 2, "x_cell": 4}
+    assert fields["qz"].dims == ("snapshot", "y_cell", "x_cell")
+    assert fields["x"].dims == ("snapshot", "x_cell")
+    assert fields["qz"].attrs["units"] == "Pa" and "pressure" in fields["qz"].attrs["long_name"]
+    assert fields["qz"].values[0, 1, 2] == 6e5
+    back = treadsim.read_result(path).tests[0]
+    assert_array_equal(back.fields.qz, step.fields.qz)
+    assert_array_equal(back.fields.stick, step.fields.stick)
