@@ -1,4 +1,4 @@
-"""The analysis commands of ``treadsim``: ``fit``, ``characterize`` and ``compare``.
+"""The analysis commands of ``treadsim``: ``fit``, ``characterize``, ``compare``, ``export``.
 
 Registered on the main parser by :func:`add_commands` (see :mod:`treadsim.cli`); the
 same from Python is :mod:`treadsim.analysis`. ``compare`` is in
@@ -17,6 +17,7 @@ arguments and prints.
     treadsim compare --alpha A --kappa K [-o OUT.csv|OUT.h5] [--plots DIR]
     treadsim compare --slip-speed "5.8 km/h" --lab-speed "6.5 km/h"
     treadsim compare --rank LAB.csv ROAD.csv --by stiffness [-o OUT.csv] [--plots DIR]
+    treadsim export RESULTS.h5 --csv DIR [--overwrite]
 
 ``A`` and ``K`` are measured curves (CSV with sidecar) or solved tests
 (``RESULTS.h5:TEST``). ``--rank`` takes two tables with a ``compound`` column, such as
@@ -43,7 +44,7 @@ __all__ = ["add_commands"]
 
 
 def add_commands(sub: Any) -> None:
-    """Add ``fit``, ``characterize`` and ``compare`` to the subparsers ``sub``."""
+    """Add ``fit``, ``characterize``, ``compare`` and ``export`` to the subparsers ``sub``."""
     from .cli_compare import add_compare
 
     fit = sub.add_parser("fit", help="fit scenario parameters to measured curves")
@@ -87,6 +88,27 @@ def add_commands(sub: Any) -> None:
     ch.add_argument("--no-magic-formula", action="store_true", help="skip the Magic Formula")
     ch.set_defaults(func=_characterize)
     add_compare(sub)
+
+    ex = sub.add_parser("export", help="a results file as tidy CSV, one file per test")
+    ex.add_argument("results", type=Path, help="results file (HDF5)")
+    ex.add_argument("--csv", type=Path, required=True, metavar="DIR",
+                    help="folder for the CSV files (<test>.csv, units in the header)")
+    ex.add_argument("--overwrite", action="store_true", help="replace existing CSV files")
+    ex.set_defaults(func=_export)
+
+
+def _export(args: argparse.Namespace) -> int:
+    """``treadsim export``: one tidy CSV per test of a results file."""
+    from .export import export_csv, export_paths
+    from .output_paths import check_output_folder
+    from .readers import read_results_file
+
+    result = read_results_file(args.results)
+    check_output_folder(args.csv, "CSV folder")
+    export_paths(result, args.csv, args.overwrite)       # an existing file: exit 2, no work
+    for path in saving(lambda: export_csv(result, args.csv, args.overwrite), args.csv):
+        print(f"wrote {path}")
+    return EXIT_OK
 
 
 # --------------------------------------------------------------------------- fit

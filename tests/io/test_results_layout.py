@@ -123,3 +123,30 @@ def test_transient_is_on_distance_and_fields_have_labelled_dimensions(tmp_path,
     back = treadsim.read_result(path).tests[0]
     assert_array_equal(back.fields.qz, step.fields.qz)
     assert_array_equal(back.fields.stick, step.fields.stick)
+
+
+def test_export_writes_one_tidy_csv_per_test_with_units(tmp_path, compound_a_file, capsys):
+    import csv
+
+    from treadsim.cli import main
+
+    path, result = compound_a_file
+    out = tmp_path / "csv"
+    assert main(["export", str(path), "--csv", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["alpha-sweep.csv", "load-sweep.csv"]
+    with open(out / "load-sweep.csv", newline="", encoding="utf-8") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    assert header[:5] == ["slip_angle [rad]", "slip_ratio [1]", "camber [rad]",
+                          "speed [m/s]", "load [N]"]
+    assert "Fy [N]" in header and "Mz [N*m]" in header and "half_length [m]" in header
+    assert len(rows) == 1 + 5 * 61
+    want = {t.name: t for t in result.tests}["load-sweep"]
+    fy = np.array([float(r[header.index("Fy [N]")]) for r in rows[1:]])
+    assert_array_equal(fy, want.fy)                       # 17 digits: the same float64
+    assert [float(r[header.index("load [N]")]) for r in rows[1:6]] == [35.0] * 5
+    # an existing file is refused before anything is written; --overwrite replaces it
+    capsys.readouterr()
+    assert main(["export", str(path), "--csv", str(out)]) == 2
+    assert "exists" in capsys.readouterr().err
+    assert main(["export", str(path), "--csv", str(out), "--overwrite"]) == 0
