@@ -67,6 +67,7 @@ def add_commands(sub: Any) -> None:
                      help="standard deviation of the data [N], one or one per curve: "
                           "weights the residuals")
     fit.add_argument("--threads", type=int, default=None)
+    _decimal_option(fit)
     fit.set_defaults(func=_fit)
 
     ch = sub.add_parser("characterize",
@@ -86,6 +87,7 @@ def add_commands(sub: Any) -> None:
                     help="zero-slip fit: line plus c2 s|s| (curved, default: no curvature "
                          "bias in the stiffness and offset) or a straight line")
     ch.add_argument("--no-magic-formula", action="store_true", help="skip the Magic Formula")
+    _decimal_option(ch)
     ch.set_defaults(func=_characterize)
     add_compare(sub)
 
@@ -95,6 +97,13 @@ def add_commands(sub: Any) -> None:
                     help="folder for the CSV files (<test>.csv, units in the header)")
     ex.add_argument("--overwrite", action="store_true", help="replace existing CSV files")
     ex.set_defaults(func=_export)
+
+
+def _decimal_option(parser: Any) -> None:
+    """``--decimal .|,``: the decimal mark of the measured CSV files (default: detected)."""
+    parser.add_argument("--decimal", choices=(".", ","), default=None,
+                        help="decimal mark of the CSV files (default: detected; ',' needs "
+                             "cells separated by ';' or tabs)")
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -124,7 +133,7 @@ def _fit(args: argparse.Namespace) -> int:
     refuse_existing(args.output, args.overwrite)
     check_plots(args.plots)
     base = load_scenario(args.scenario)
-    curves = [read_curve(p) for p in args.data]
+    curves = [read_curve(p, decimal=args.decimal) for p in args.data]
     grid = None
     if args.grid:
         try:
@@ -170,7 +179,7 @@ def _characterize(args: argparse.Namespace) -> int:
     if not args.sliding_tolerance > 0:
         raise TreadsimError(f"--sliding-tolerance must be > 0 (got {args.sliding_tolerance})")
     rows, report, wrote = [], [], []
-    for curve in slip_curves(args.inputs, args.test):
+    for curve in slip_curves(args.inputs, args.test, decimal=args.decimal):
         ch = guard(lambda c=curve: characterize(c.slip, c.force,
                                                 sliding_tolerance=args.sliding_tolerance,
                                                 stiffness_fit=args.stiffness_fit,

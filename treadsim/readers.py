@@ -83,11 +83,13 @@ class SlipCurve:
     speed: float
 
 
-def slip_curves(paths: Sequence[Path], test: str | None = None) -> list[SlipCurve]:
+def slip_curves(paths: Sequence[Path], test: str | None = None,
+                decimal: str | None = None) -> list[SlipCurve]:
     """Every curve of ``paths``: measured CSVs, and slip sweeps of results files.
 
     A results file gives its test ``test``, or without ``test`` every test that sweeps
-    slip_angle or slip_ratio alone; ``test`` is refused for a CSV.
+    slip_angle or slip_ratio alone; ``test`` is refused for a CSV. ``decimal`` is the
+    decimal mark of the CSV files (None: detected, :func:`treadsim.analysis.read_curve`).
     """
     from .analysis import read_curve
 
@@ -98,7 +100,7 @@ def slip_curves(paths: Sequence[Path], test: str | None = None) -> list[SlipCurv
             continue
         if test:
             raise TreadsimError(f"--test applies to results files, not to {path}")
-        c = read_curve(path)
+        c = read_curve(path, decimal=decimal)
         out.append(SlipCurve(source=str(path), compound=c.compound, machine=c.machine,
                              test=c.test, slip_kind=c.slip_kind, slip=c.slip, force=c.force,
                              load=c.load, speed=c.speed))

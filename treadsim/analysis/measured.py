@@ -54,6 +54,10 @@ column of degrees labelled ``[rad]``) and ``-1 < slip_ratio <= 10`` (``kappa = -
 locked wheel whose theoretical slip is infinite; a larger ratio is usually a percentage
 labelled ``[-]``).
 
+Dialects: cells separated by ``,``, ``;`` or tabs, a decimal comma in files separated by
+``;`` or tabs (European lab exports), detected or given (``decimal``); what could be
+misread is refused (:mod:`treadsim.csv_rows`).
+
 Bounds: the CSV file is read as :mod:`treadsim.csv_rows` reads every table (UTF-8, a
 byte-order mark accepted; at most :data:`~treadsim.csv_rows.MAX_ROWS` data rows, lines of
 at most :data:`~treadsim.csv_rows.MAX_LINE_CHARS` characters; a larger file is refused
@@ -199,12 +203,16 @@ def sidecar_path(csv_path: str | Path) -> Path:
     return name if (not stem.exists() and name.exists()) else stem
 
 
-def read_curve(path: str | Path, sidecar: str | Path | None = None) -> MeasuredCurve:
+def read_curve(path: str | Path, sidecar: str | Path | None = None,
+               decimal: str | None = None) -> MeasuredCurve:
     """Read a measured sweep from a CSV file and its sidecar TOML (see the module docstring).
 
     Args:
         path: the CSV file.
         sidecar: the metadata TOML; default :func:`sidecar_path` of ``path``.
+        decimal: the decimal mark of the CSV file, ``"."`` or ``","`` (``--decimal``);
+            None: detected (:mod:`treadsim.csv_rows`: cells separated by ``,``, ``;`` or
+            tabs; a decimal comma in a file separated by ``;`` or tabs).
 
     Returns:
         The curve in SI units, sorted by increasing slip.
@@ -215,7 +223,7 @@ def read_curve(path: str | Path, sidecar: str | Path | None = None) -> MeasuredC
             :data:`MIN_POINTS` points, a ``test`` that contradicts the slip column.
     """
     path = Path(path)
-    table = read_rows(path, lambda message: ScenarioError(message))
+    table = read_rows(path, lambda message: ScenarioError(message), decimal=decimal)
     header = {name: unit for name, (_, unit) in header_columns(table).items()}
     meta_path = Path(sidecar) if sidecar is not None else sidecar_path(path)
     meta = _read_sidecar(meta_path)
