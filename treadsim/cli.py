@@ -138,7 +138,9 @@ def _parser() -> argparse.ArgumentParser:
     val.set_defaults(func=_validate)
 
     over = sub.add_parser("overlay", help="overlay the same tests of several results files")
-    over.add_argument("results", type=Path, nargs="+", help="results files (HDF5)")
+    over.add_argument("results", type=Path, nargs="+",
+                      help="results files (HDF5) and measured curves (CSV with sidecar)")
+    over.add_argument("--decimal", choices=(".", ","), help="decimal mark of the CSV files")
     over.add_argument("-o", "--output", type=Path, metavar="DIR", default=Path("overlay"),
                       help="folder for the plots (default: overlay)")
     over.add_argument("--overwrite", action="store_true", help="replace existing plots")
@@ -293,12 +295,12 @@ def _overlay(args: argparse.Namespace) -> int:
     """``treadsim overlay``: the tests shared by several results files, overlaid."""
     from .output_paths import check_output_folder
     from .overlay import plot_overlays
-    from .readers import read_results_files
+    from .readers import overlay_inputs
 
-    results = read_results_files(args.results)
+    results, curves = overlay_inputs(args.results, args.decimal)
     check_output_folder(args.output)
-    paths = _plots(lambda: plot_overlays(results, args.output, overwrite=args.overwrite),
-                   args.output)
+    paths = _plots(lambda: plot_overlays(results, args.output, overwrite=args.overwrite,
+                                         measured=curves), args.output)
     if not paths:
         raise TreadsimError("the files share no test of the same kind: nothing to overlay")
     print(f"wrote {len(paths)} plot(s) to {args.output}")

@@ -4,6 +4,13 @@ For every test name found in two or more results: a steady sweep gives the force
 and t_p against its swept input, a transient the forces against the rolled distance,
 one line per file (labelled with the scenario name), e.g. a rigid and an elastic
 carcass side by side; transients also show the carcass shift (zero when rigid).
+
+Measured curves (CSV with sidecar, :func:`treadsim.analysis.read_curve`) join the steady
+tests that sweep their slip alone (the test their sidecar names, when a file has it),
+drawn as points with their noise band (:mod:`treadsim.plots.measured`); one results file
+and one measured curve make an overlay. A test whose status is ill-posed is marked as
+in the single plots (:func:`treadsim.plots.common.mark_ill_posed`, "ill-posed" in its
+legend label and the title).
 """
 
 from __future__ import annotations
@@ -11,6 +18,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -26,9 +34,14 @@ from .plots import (
     note_trail_gap,
     zero_floor,
 )
-from .result import Result, TestResult
+from .plots.common import ILL_POSED_NOTE, mark_ill_posed
+from .plots.measured import draw_measured
+from .result import Result, Status, TestResult
 
-__all__ = ["overlay_figure", "plot_overlays"]
+if TYPE_CHECKING:
+    from .analysis.measured import MeasuredCurve
+
+__all__ = ["overlay_figure", "plot_overlays", "measured_tests"]
 
 logger = logging.getLogger(__name__)
 
@@ -37,8 +50,10 @@ _AXIS = {"slip_angle": ("slip angle [deg]", 180 / np.pi), "slip_ratio": ("slip r
          "load": ("load [N]", 1.0)}
 
 
-def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]]) -> Figure:
-    """One figure of test ``name`` from several results: ``tests`` is (label, test).
+def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]],
+                   measured: Sequence[MeasuredCurve] = ()) -> Figure:
+    """One figure of test ``name`` from several results: ``tests`` is (label, test);
+    ``measured`` curves of the same slip are drawn as points with their noise band.
 
     Each panel spans at least its zero floor (:func:`~treadsim.plots.zero_floor` of the
     largest force of the tests), so a quantity that is zero to rounding is drawn flat,
@@ -80,8 +95,16 @@ def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]]) -> Figure
     length = max(length_scale(t) for _, t in tests)
     for ax, k in zip(axes, keep, strict=True):
         attr, ylabel, scale = panels[k]
-        for label, x, ys in curves:
-            ax.plot(x, ys[k], label=label)
+        for (label, x, ys), (_, test) in zip(curves, tests, strict=True):
+            ill = test.status == Status.ILL_POSED
+            ax.plot(x, ys[k], label=f"{label} (ill-posed)" if ill else label)
+        for curve in measured:
+            what = {"fx": "force", "fy": "force", "mz": "moment"}.get(attr)
+            if what is not None and first.kind != "transient":
+                draw_measured(ax, curve, what, _AXIS[curve.slip_kind][1], scale)
+        for _, test in tests:
+            if mark_ill_posed(ax, test):
+                break
         ax.set_ylabel(ylabel)
         if attr == "pneumatic_trail":
             note_trail_gap(ax, *(test for _, test in tests))
@@ -94,14 +117,30 @@ def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]]) -> Figure
                       fontsize="small", color="0.35")
     axes[0].legend(fontsize="small")
     axes[-1].set_xlabel(xlabel)
-    fig.suptitle(f"{name}: " + " vs ".join(label for label, _ in tests))
+    labels = [label for label, _ in tests] + [f"{c.compound} (measured)" for c in measured]
+    title = f"{name}: " + " vs ".join(labels)
+    if any(t.status == Status.ILL_POSED for _, t in tests):
+        title += f"\n({ILL_POSED_NOTE})"
+    fig.suptitle(title)
     return fig
 
 
+def measured_tests(curve: MeasuredCurve, names: dict[str, list[tuple[str, TestResult]]]
+                   ) -> list[str]:
+    """The test names ``curve`` is drawn with: of the steady tests that sweep its slip
+    alone, the one its sidecar names if there is one, else all of them."""
+    fits = [n for n, tests in names.items()
+            if all(t.kind == "steady" and tuple(t.swept) == (curve.slip_kind,)
+                   for _, t in tests)]
+    return [curve.test] if curve.test in fits else fits
+
+
 def plot_overlays(results: Sequence[Result], out_dir: Path | str, *,
-                  overwrite: bool = True) -> list[Path]:
-    """Write ``overlay_<test>.png`` for every test shared by two or more results, each
-    file whole (a signal is held back until it is written).
+                  overwrite: bool = True,
+                  measured: Sequence[MeasuredCurve] = ()) -> list[Path]:
+    """Write ``overlay_<test>.png`` for every test shared by two or more results (or by
+    one result and a ``measured`` curve, :func:`measured_tests`), each file whole (a
+    signal is held back until it is written).
 
     Raises:
         FileExistsError: ``overwrite`` is False and a file to be written exists (checked
@@ -116,10 +155,14 @@ def plot_overlays(results: Sequence[Result], out_dir: Path | str, *,
     for r in results:
         for t in r.tests:
             names.setdefault(t.name, []).append((r.scenario_name, t))
+    with_curves: dict[str, list[MeasuredCurve]] = {}
+    for curve in measured:
+        for name in measured_tests(curve, names):
+            with_curves.setdefault(name, []).append(curve)
     shared = {}
     for name, tests in names.items():
         kinds = {t.kind for _, t in tests}
-        if len(tests) < 2 or len(kinds) > 1:
+        if len(tests) + len(with_curves.get(name, [])) < 2 or len(kinds) > 1:
             logger.info("test %r: %d result(s) of kind(s) %s, nothing to overlay", name,
                         len(tests), ", ".join(sorted(kinds)))
             continue
@@ -130,7 +173,7 @@ def plot_overlays(results: Sequence[Result], out_dir: Path | str, *,
         out.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, tests in shared.items():
-        fig = overlay_figure(name, tests)
+        fig = overlay_figure(name, tests, with_curves.get(name, []))
         path = out / f"overlay_{name}.png"
         FigureCanvasAgg(fig)
         with deferred():

@@ -19,9 +19,11 @@ from .errors import TreadsimError
 from .result import FloatArray, Result, TestResult
 
 if TYPE_CHECKING:
+    from .analysis.measured import MeasuredCurve
     from .analysis.modalities import ModalityCurve
 
-__all__ = ["RESULTS_SUFFIXES", "read_results_file", "read_results_files", "result_test",
+__all__ = ["RESULTS_SUFFIXES", "read_results_file", "read_results_files", "overlay_inputs",
+           "result_test",
            "SlipCurve", "slip_curves", "modality_curve"]
 
 RESULTS_SUFFIXES = (".h5", ".hdf5")
@@ -46,6 +48,26 @@ def read_results_file(path: Path) -> Result:
 def read_results_files(paths: Sequence[Path]) -> list[Result]:
     """:func:`read_results_file` of each of ``paths``, in order."""
     return [read_results_file(p) for p in paths]
+
+
+def overlay_inputs(paths: Sequence[Path], decimal: str | None = None
+                   ) -> tuple[list[Result], list[MeasuredCurve]]:
+    """The results files (by suffix, :data:`RESULTS_SUFFIXES`) and the measured curves
+    (anything else: CSV with sidecar, decimal mark ``decimal`` or detected) of ``paths``,
+    each in the order given; at least one results file.
+
+    Raises:
+        TreadsimError: no results file among ``paths``, or a file that does not read.
+    """
+    from .analysis import read_curve
+
+    results = [read_results_file(p) for p in paths if p.suffix.lower() in RESULTS_SUFFIXES]
+    curves = [read_curve(p, decimal=decimal) for p in paths
+              if p.suffix.lower() not in RESULTS_SUFFIXES]
+    if not results:
+        raise TreadsimError("overlay needs at least one results file (.h5) beside the "
+                            "measured curves")
+    return results, curves
 
 
 def result_test(result: Result, name: str, path: Path) -> TestResult:
