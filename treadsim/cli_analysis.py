@@ -87,6 +87,12 @@ def add_commands(sub: Any) -> None:
                     help="zero-slip fit: line plus c2 s|s| (curved, default: no curvature "
                          "bias in the stiffness and offset) or a straight line")
     ch.add_argument("--no-magic-formula", action="store_true", help="skip the Magic Formula")
+    ch.add_argument("--load-sweep", action="store_true",
+                    help="also characterise load sweeps: results tests sweeping the load "
+                         "and one slip, CSV curves of one compound at several loads; "
+                         "fit the a(F_z) law (a --test that is a load sweep implies it)")
+    ch.add_argument("--load-table", type=Path, metavar="OUT.csv",
+                    help="table of the load sweeps' values per load (CSV)")
     _decimal_option(ch)
     ch.set_defaults(func=_characterize)
     add_compare(sub)
@@ -178,8 +184,12 @@ def _characterize(args: argparse.Namespace) -> int:
     check_plots(args.plots)
     if not args.sliding_tolerance > 0:
         raise TreadsimError(f"--sliding-tolerance must be > 0 (got {args.sliding_tolerance})")
+    if args.load_table:
+        refuse_existing(args.load_table, args.overwrite)
     rows, report, wrote = [], [], []
-    for curve in slip_curves(args.inputs, args.test, decimal=args.decimal):
+    load_report, load_wrote = _characterize_load_sweeps(args)
+    for curve in slip_curves(args.inputs, args.test, decimal=args.decimal,
+                             skip_load_sweeps=bool(load_report)):
         ch = guard(lambda c=curve: characterize(c.slip, c.force,
                                                 sliding_tolerance=args.sliding_tolerance,
                                                 stiffness_fit=args.stiffness_fit,
@@ -197,11 +207,74 @@ def _characterize(args: argparse.Namespace) -> int:
         saving(lambda: write_text(args.output, table), args.output)
         wrote.append(f"{args.output} ({len(rows)} curve(s))")
     # the files are written: now the report (a closed stdout loses no result)
-    for line in report:
+    for line in report + load_report:
         print(line)
-    for path in wrote:
+    for path in wrote + load_wrote:
         print(f"wrote {path}")
     return EXIT_OK
+
+
+def _characterize_load_sweeps(args: argparse.Namespace) -> tuple[list[str], list[str]]:
+    """The report lines and files written of the load sweeps ``characterize`` is asked
+    for (``--load-sweep``, or a ``--test`` that sweeps the load): nothing otherwise."""
+    import numpy as np
+
+    from .analysis.load_sweep import characterize_load_sweep
+    from .readers import RESULTS_SUFFIXES, load_sweeps
+    from .tables import write_columns
+
+    if args.load_sweep:
+        sweeps = load_sweeps(args.inputs, args.test, decimal=args.decimal)
+    elif args.test:
+        sweeps = load_sweeps([p for p in args.inputs if p.suffix.lower() in RESULTS_SUFFIXES],
+                             args.test)
+    else:
+        sweeps = []
+    if args.load_table and not sweeps:
+        raise TreadsimError("--load-table: the inputs hold no load sweep (a test sweeping "
+                            "the load and one slip, or CSV curves at several loads)")
+    report: list[str] = []
+    columns: dict[str, list[float]] = {}
+    for sw in sweeps:
+        ls = guard(lambda w=sw: characterize_load_sweep(
+            w.load, w.slip, w.force, kb=w.kb, stiffness_fit=args.stiffness_fit,
+            sliding_tolerance=args.sliding_tolerance, slip_kind=w.slip_kind))
+        angle = sw.slip_kind == "slip_angle"
+        unit = "N/rad" if angle else "N"
+        report.append(f"{sw.source} [{sw.test}]: load sweep of {sw.compound}, "
+                      f"{len(sw.load)} loads {min(sw.load):g}-{max(sw.load):g} N")
+        for fz, ch, mu, sl in zip(ls.load, ls.per_load, ls.friction, ls.sliding_estimate,
+                                  strict=True):
+            slide = "-" if not np.isfinite(sl) else (f"{np.degrees(sl):.4g} deg" if angle
+                                                     else f"{sl:.4g}")
+            report.append(f"  F_z {fz:g} N: C {ch.stiffness:.5g} {unit}, peak "
+                          f"{ch.peak_force:.5g} N, mu {mu:.4g}, full sliding {slide}")
+        a_text = ("" if ls.half_length_reference is None else
+                  f", a_ref = {ls.half_length_reference * 1e3:.4g} mm (k_b "
+                  f"{ls.kb / 1e6:.4g} N/mm^2)")
+        report.append(f"  a(F_z) law: C = {ls.stiffness_reference:.5g} {unit} (F_z / "
+                      f"{ls.reference_load:.4g} N)^(2n), n = {ls.exponent:.4g} +- "
+                      f"{ls.exponent_stderr:.2g}{a_text}")
+        a_fit = ls.half_length(ls.load)
+        values = {"load [N]": ls.load, f"stiffness [{unit}]": ls.stiffness,
+                  "peak_force [N]": ls.peak_force, "friction [1]": ls.friction,
+                  f"sliding_slip [{'rad' if angle else '1'}]": ls.sliding_estimate,
+                  f"stiffness_law [{unit}]": ls.stiffness_law(ls.load),
+                  "half_length_law [m]": (a_fit if a_fit is not None
+                                          else np.full(ls.load.size, np.nan)),
+                  "exponent [1]": np.full(ls.load.size, ls.exponent)}
+        for name, v in values.items():
+            columns.setdefault(name, []).extend(float(x) for x in v)
+    wrote: list[str] = []
+    if args.load_table and sweeps:
+        table = {name.split(" [")[0]: (np.array(v), name.split(" [")[1].rstrip("]"))
+                 for name, v in columns.items()}
+        saving(lambda: write_columns(args.load_table, table,
+                                     comment="treadsim characterize: load sweeps, a(F_z) = "
+                                             "a_ref (F_z/F_ref)^n from C = 2 k_b a^2"),
+               args.load_table)
+        wrote.append(f"{args.load_table} ({len(sweeps)} load sweep(s))")
+    return report, wrote
 
 
 def _characteristics_plot(curve: SlipCurve, ch: Characteristics,

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from .errors import TreadsimError
 from .result import FloatArray, Result, TestResult
 
@@ -24,12 +26,13 @@ if TYPE_CHECKING:
 
 __all__ = ["RESULTS_SUFFIXES", "read_results_file", "read_results_files", "overlay_inputs",
            "result_test",
-           "SlipCurve", "slip_curves", "modality_curve"]
+           "SlipCurve", "slip_curves", "LoadSweep", "load_sweeps", "modality_curve"]
 
 RESULTS_SUFFIXES = (".h5", ".hdf5")
 """File suffixes taken for results files (anything else is a measured curve, CSV)."""
 
 _SLIP_INPUTS = (("slip_angle",), ("slip_ratio",))
+_LOAD_SWEEP_INPUTS = (("load", "slip_angle"), ("load", "slip_ratio"))
 
 
 def read_results_file(path: Path) -> Result:
@@ -106,18 +109,22 @@ class SlipCurve:
 
 
 def slip_curves(paths: Sequence[Path], test: str | None = None,
-                decimal: str | None = None) -> list[SlipCurve]:
+                decimal: str | None = None, skip_load_sweeps: bool = False) -> list[SlipCurve]:
     """Every curve of ``paths``: measured CSVs, and slip sweeps of results files.
 
     A results file gives its test ``test``, or without ``test`` every test that sweeps
     slip_angle or slip_ratio alone; ``test`` is refused for a CSV. ``decimal`` is the
     decimal mark of the CSV files (None: detected, :func:`treadsim.analysis.read_curve`).
+    With ``skip_load_sweeps`` a test sweeping load and one slip (:func:`load_sweeps`)
+    named by ``test`` gives no curve here instead of an error.
     """
     from .analysis import read_curve
 
     out = []
     for path in paths:
         if path.suffix.lower() in RESULTS_SUFFIXES:
+            if skip_load_sweeps and test and _is_load_sweep(read_results_file(path), test):
+                continue
             out += _solved_curves(path, test)
             continue
         if test:
@@ -126,6 +133,75 @@ def slip_curves(paths: Sequence[Path], test: str | None = None,
         out.append(SlipCurve(source=str(path), compound=c.compound, machine=c.machine,
                              test=c.test, slip_kind=c.slip_kind, slip=c.slip, force=c.force,
                              load=c.load, speed=c.speed))
+    return out
+
+
+@dataclass(frozen=True)
+class LoadSweep:
+    """Pure-slip curves of one compound at several loads (SI units).
+
+    Attributes:
+        source: the file(s) it came from.
+        compound: compound (scenario) name.
+        test: test name (of a results file; the CSVs' ``test`` otherwise).
+        slip_kind: ``"slip_angle"`` (force F_y) or ``"slip_ratio"`` (F_x).
+        load: load of each curve [N], shape (n_loads,).
+        slip: slip of each curve [rad or -], each (n_i,).
+        force: F_y or F_x of each curve [N], each (n_i,).
+        kb: the bristle stiffness per unit length [N/m^2] the curves were solved with
+            (``tread.kb`` of a results file), None when not known (measured curves).
+    """
+
+    source: str
+    compound: str
+    test: str
+    slip_kind: str
+    load: tuple[float, ...]
+    slip: tuple[FloatArray, ...]
+    force: tuple[FloatArray, ...]
+    kb: float | None
+
+
+def _is_load_sweep(result: Result, test: str) -> bool:
+    return any(t.name == test and tuple(t.swept) in _LOAD_SWEEP_INPUTS for t in result.tests)
+
+
+def load_sweeps(paths: Sequence[Path], test: str | None = None,
+                decimal: str | None = None) -> list[LoadSweep]:
+    """The load sweeps of ``paths``: each test of a results file that sweeps the load and
+    one slip (its test ``test`` only, when given and it is one), and the measured curves
+    grouped by compound, machine and slip when a group holds two or more loads."""
+    from .analysis import read_curve
+
+    out: list[LoadSweep] = []
+    groups: dict[tuple[str, str, str], list] = {}
+    for path in paths:
+        if path.suffix.lower() not in RESULTS_SUFFIXES:
+            c = read_curve(path, decimal=decimal)
+            groups.setdefault((c.compound, c.machine, c.slip_kind), []).append(c)
+            continue
+        result = read_results_file(path)
+        kb = result.resolved.get("tread.kb")
+        for t in result.tests:
+            if tuple(t.swept) not in _LOAD_SWEEP_INPUTS or (test and t.name != test):
+                continue
+            kind = t.swept[1]
+            force = t.fy if kind == "slip_angle" else t.fx
+            loads = sorted(set(float(v) for v in t.load))
+            pick = [np.asarray(t.load) == fz for fz in loads]
+            out.append(LoadSweep(source=str(path), compound=result.scenario_name, test=t.name,
+                                 slip_kind=kind, load=tuple(loads),
+                                 slip=tuple(getattr(t, kind)[m] for m in pick),
+                                 force=tuple(force[m] for m in pick),
+                                 kb=float(kb) if isinstance(kb, int | float) else None))
+    for (compound, _, kind), curves in groups.items():
+        if len({c.load for c in curves}) < 2:
+            continue
+        out.append(LoadSweep(source=", ".join(str(c.source) for c in curves),
+                             compound=compound, test=curves[0].test, slip_kind=kind,
+                             load=tuple(c.load for c in curves),
+                             slip=tuple(c.slip for c in curves),
+                             force=tuple(c.force for c in curves), kb=None))
     return out
 
 
