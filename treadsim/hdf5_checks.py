@@ -21,7 +21,9 @@ most ~80 characters of it, :mod:`treadsim.quoting`). The rules, on top of the la
 * no dataset is read that would take more than half of this machine's memory.
 
 Attributes and datasets the reader does not know are left alone (a newer writer may add
-them).
+them): the dimension scales ``point``, ``snapshot``, ``x_cell``, ``y_cell`` of format 3, the
+``coordinates`` and ``long_name`` attributes. ``format_version``, when present, is an
+integer >= 1 (checked in :func:`treadsim.hdf5.read_result`).
 """
 
 from __future__ import annotations

@@ -150,3 +150,21 @@ def test_export_writes_one_tidy_csv_per_test_with_units(tmp_path, compound_a_fil
     assert main(["export", str(path), "--csv", str(out)]) == 2
     assert "exists" in capsys.readouterr().err
     assert main(["export", str(path), "--csv", str(out), "--overwrite"]) == 0
+
+
+def test_fields_of_a_sweep_lie_on_the_sweep_axis(tmp_path, compound_a_file):
+    _, result = compound_a_file
+    t = result.test("alpha-sweep")
+    m, n_y, n_x = t.n_points, 1, 3
+    x = np.tile(np.array([-1e-3, 0.0, 1e-3]), (m, 1))
+    y = np.zeros((m, n_y))
+    cells = np.ones((m, n_y, n_x))
+    fields = ContactFields(x=x, y=y, ex=cells, ey=cells, stick=cells > 0, qz=cells,
+                           vsx=cells, vsy=cells, limit=cells)
+    sweep = dataclasses.replace(t, fields=fields)
+    path = treadsim.write_result(dataclasses.replace(result, tests=(sweep,), references={}),
+                                 tmp_path / "F.h5")
+    ds = xr.open_dataset(path, group="tests/alpha-sweep/fields", engine="h5netcdf")
+    assert dict(ds.sizes) == {"slip_angle": m, "y_cell": 1, "x_cell": 3}
+    assert ds["ex"].dims == ("slip_angle", "y_cell", "x_cell")
+    assert ds["x"].attrs["units"] == "m"
