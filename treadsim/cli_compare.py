@@ -112,11 +112,43 @@ def _compare_modalities(args: argparse.Namespace, alpha: ModalityCurve,
                            ("modality_shares", modality_shares_figure),
                            ("modality_ratio", modality_ratio_figure)):
             path = args.plots / f"{name}.png"
-            wrote.append(saving(lambda m=make, p=path: save_figure(m(cmp), p), path))
+            post = _measured_as_points if name == "modality_forces" else _unchanged
+            wrote.append(saving(lambda m=make, p=path, f=post: save_figure(f(m(cmp), args), p),
+                                path))
     for line in modality_report(alpha, kappa, cmp, rep):
         print(line)
     for path in wrote:
         print(f"wrote {path}")
+
+
+def _unchanged(fig: Any, args: argparse.Namespace) -> Any:
+    return fig
+
+
+def _measured_as_points(fig: Any, args: argparse.Namespace) -> Any:
+    """The forces figure with each measured sweep (a CSV ``--alpha`` or ``--kappa``) drawn
+    as points with its +-1 sigma noise band (:func:`treadsim.plots.measured.curve_noise`)
+    instead of a line, in its two force panels (line 0: alpha, line 1: kappa)."""
+    from .analysis import read_curve
+    from .plots.measured import MEASURED_STYLE, curve_noise
+    from .readers import RESULTS_SUFFIXES
+
+    for index, spec in enumerate((args.alpha, args.kappa)):
+        path = Path(spec)
+        if path.suffix.lower() in RESULTS_SUFFIXES or not path.is_file():
+            continue
+        sigma, estimated = curve_noise(read_curve(path), "force")
+        band = f"noise +-{sigma:.3g} N{' est.' if estimated else ''}"
+        for ax in fig.axes[:2]:
+            line = ax.get_lines()[index]
+            line.set(linestyle="none", **{k: v for k, v in MEASURED_STYLE.items()
+                                         if k != "linestyle"})
+            line.set_label(f"{line.get_label()} (measured, {band})")
+            x, y = line.get_xdata(), line.get_ydata()
+            ax.fill_between(x, y - sigma, y + sigma, color=line.get_color(), alpha=0.18,
+                            linewidth=0)
+            ax.legend(fontsize=8)
+    return fig
 
 
 def _equal_slip_speed(args: argparse.Namespace, alpha: ModalityCurve | None) -> None:
