@@ -143,7 +143,8 @@ def detect_separator(path: Path, fh: BinaryIO, error: ErrorFactory) -> str:
         return ","
     fits = []
     for sep in SEPARATORS:
-        counts = [len(row) for row in csv.reader(sample, delimiter=sep, skipinitialspace=True)]
+        counts = [_filled(row) for row in csv.reader(sample, delimiter=sep,
+                                                     skipinitialspace=True)]
         if counts[0] >= 2 and all(c == counts[0] for c in counts[1:]):
             fits.append(sep)
     others = [s for s in fits if s != ","]
@@ -154,6 +155,15 @@ def detect_separator(path: Path, fh: BinaryIO, error: ErrorFactory) -> str:
         raise error(f"{path}: the header and first rows split as well on {names}: the "
                     "cell separator is ambiguous (use one separator only)")
     return ","
+
+
+def _filled(row: list[str]) -> int:
+    """The number of cells of ``row`` up to its last non-empty one (a trailing separator
+    adds none)."""
+    n = len(row)
+    while n and not row[n - 1].strip():
+        n -= 1
+    return n
 
 
 def _with_decimal(table: CsvRows, decimal: str | None, error: ErrorFactory) -> CsvRows:

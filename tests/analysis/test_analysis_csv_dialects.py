@@ -90,3 +90,9 @@ def test_characterize_takes_decimal_on_the_command_line(tmp_path, capsys):
     assert main(["characterize", str(path), "--decimal", ",", "--no-magic-formula"]) == 0
     assert main(["characterize", str(path), "--decimal", ".", "--no-magic-formula"]) == 2
     assert "a decimal comma? use" in capsys.readouterr().err
+
+
+def test_trailing_separators_of_a_lab_export_are_read(tmp_path):
+    text = table(";", ",").replace("\n0", ";\n0").replace("\n1", ";\n1")
+    assert ";\n" in text
+    assert read_curve(write(tmp_path, text)).force.tolist() == FORCES
