@@ -153,6 +153,8 @@ def _parser() -> argparse.ArgumentParser:
 
     from . import cli_analysis
     cli_analysis.add_commands(sub)
+    from . import cli_study
+    cli_study.add_commands(sub)
     return p
 
 

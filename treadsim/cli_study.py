@@ -1,0 +1,155 @@
+"""``treadsim study check|run|collect``: parameter studies (``docs/study.md``).
+
+The work is done by :mod:`treadsim.study`; this module parses the arguments and prints.
+Exit codes as :mod:`treadsim.cli`: 0 every run finished, 1 a run failed or the study was
+interrupted (finished runs are kept; running it again resumes), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+EXIT_OK, EXIT_FAILED = 0, 1
+RUN_OVERHEAD_SECONDS = 0.05
+"""Per-run cost outside the solver in a study (task, scenario check, HDF5 image and
+write), measured by ``benchmarks/study_bench.py`` (about 20-40 ms on this machine)."""
+SHOWN_RUNS = 5
+
+
+def add_commands(sub: Any) -> None:
+    """Add ``study`` and its subcommands to the ``treadsim`` subparsers ``sub``."""
+    study = sub.add_parser("study", help="parameter studies: check, run (Dask), collect")
+    ssub = study.add_subparsers(dest="study_command", required=True)
+
+    check = ssub.add_parser("check", help="validate a study file; run count, time "
+                                          "estimate, the first expanded scenarios")
+    check.add_argument("study", type=Path, help="study file (TOML)")
+    check.add_argument("--workers", type=int, default=None,
+                       help="workers the time estimate assumes (default: the cores)")
+    check.set_defaults(func=_check)
+
+    run = ssub.add_parser("run", help="run every combination on dask.distributed; "
+                                      "resumes a study folder")
+    run.add_argument("study", type=Path, help="study file (TOML)")
+    run.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
+                     help="study folder (runs/<hash>.h5, study.nc, study.csv)")
+    run.add_argument("--workers", type=int, default=None,
+                     help="local cluster workers, one thread each (default: the cores)")
+    run.add_argument("--scheduler", metavar="ADDRESS",
+                     help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.set_defaults(func=_run)
+
+    collect = ssub.add_parser("collect", help="rebuild study.nc and study.csv from the "
+                                              "run files of a study folder")
+    collect.add_argument("folder", type=Path, metavar="DIR")
+    collect.set_defaults(func=_collect)
+
+
+def _check(args: argparse.Namespace) -> int:
+    import os
+
+    from .resources import estimate_scenario, format_seconds
+    from .study.expand import expand
+    from .study.study_file import load_study
+
+    plan = expand(load_study(args.study))
+    n = len(plan.runs)
+    workers = args.workers or os.cpu_count() or 1
+    per_run = (estimate_scenario(plan.first).seconds if plan.first is not None else 0.0
+               ) + RUN_OVERHEAD_SECONDS
+    spec = plan.spec
+    print(f"# {spec.source}: valid; study {spec.name!r}, design {spec.design}, "
+          f"base {plan.source}, test {plan.test!r}")
+    print(f"runs: {n} ({plan.design.dropped} dropped by the constraints)")
+    print("factors: " + ", ".join(f"{f.name} ({f.key}, "
+                                    f"{len(f.values) or 'sampled'} levels)"
+                                    for f in spec.factors))
+    print(f"estimated time: {format_seconds(per_run)} per run on one thread, "
+          f"{format_seconds(per_run * n / workers)} on {workers} worker(s) "
+          "(kernel rates of treadsim.resources, from the benchmarks)")
+    for r in plan.runs[:SHOWN_RUNS]:
+        levels = ", ".join(f"{f.name} = {lv.label}" for f, lv in zip(spec.factors, r.levels,
+                                                                      strict=True))
+        print(f"run {r.index}: {r.hash[:12]}  {levels}")
+    if n > SHOWN_RUNS:
+        print(f"... {n - SHOWN_RUNS} more")
+    if plan.runs:
+        print(f"# scenario of run 0 ({plan.runs[0].hash}):")
+        print(plan.runs[0].text.rstrip())
+    return EXIT_OK
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .errors import TreadsimError
+    from .study.expand import expand
+    from .study.run import run_study
+    from .study.study_file import load_study
+
+    if args.workers is not None and args.workers < 1:
+        raise TreadsimError(f"--workers must be >= 1 (got {args.workers})")
+    plan = expand(load_study(args.study))
+    bar = None if args.no_progress else _Bar(len(plan.runs), plan.spec.name)
+    try:
+        summary = run_study(plan, args.output, workers=args.workers,
+                            scheduler=args.scheduler, progress=bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    print(summary.line())
+    for f in summary.failures:
+        print(f"failed: run {f['index']} ({', '.join(f['levels'])}): {f['message']}",
+              file=sys.stderr)
+    if summary.interrupted:
+        print(f"treadsim: interrupted; finished runs are kept in {args.output / 'runs'}; "
+              "run the same command again to resume", file=sys.stderr)
+        return EXIT_FAILED
+    _write_collection(args.output)
+    return EXIT_FAILED if summary.failed else EXIT_OK
+
+
+def _collect(args: argparse.Namespace) -> int:
+    _write_collection(args.folder)
+    return EXIT_OK
+
+
+def _write_collection(folder: Path) -> None:
+    import numpy as np
+
+    from .study.collect import collect
+    from .study.sensitivity import sensitivity_figure, study_sensitivity
+
+    nc, csv, ds = collect(folder)
+    status = ds["status"].values.ravel()
+    counts = {s: int(np.sum(status == s)) for s in sorted(set(status))}
+    print(f"wrote {nc} and {csv} (" + ", ".join(f"{v} {k}" for k, v in counts.items())
+          + ")")
+    if ds["status"].dims == ("run",):
+        return
+    indices = study_sensitivity(ds)
+    for name, ix in indices.items():
+        print(ix.table(name))
+    if indices:
+        print(f"wrote {sensitivity_figure(indices, folder / 'sensitivity.png')}")
+
+
+class _Bar:
+    """A tqdm bar of runs on stderr: done / failed / remaining, and the ETA."""
+
+    def __init__(self, total: int, name: str) -> None:
+        from tqdm import tqdm
+
+        self._bar = tqdm(total=total, desc=name, unit="run", file=sys.stderr, disable=None)
+        self._started = False
+
+    def __call__(self, done: int, failed: int, remaining: int) -> None:
+        bar = self._bar
+        ended = bar.total - remaining
+        bar.update(ended - bar.n)
+        bar.set_postfix_str(f"done {done}, failed {failed}, remaining {remaining}")
+
+    def close(self) -> None:
+        self._bar.close()

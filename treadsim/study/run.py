@@ -1,0 +1,245 @@
+"""Running a study on ``dask.distributed``: one task per run, one HDF5 file per run.
+
+Layout of the study folder ``DIR``:
+
+* ``DIR/study.json``: the plan (:func:`write_manifest`): the study file's text, the
+  factors and every run's hash and levels; what :mod:`treadsim.study.collect` reads.
+* ``DIR/runs/<hash>.h5``: one results file per run (:mod:`treadsim.hdf5` layout), written
+  by the worker that solved it, atomically (:func:`treadsim.output_paths.publish_bytes`:
+  a temporary name beside it, ``fsync``, a rename), so a killed worker or a Ctrl-C never
+  leaves a partial file. Its ``scenario_sha256`` is the run's hash.
+* ``DIR/failures.json``: the runs that raised or whose result failed, each with its
+  message (rewritten as the study goes; ``[]`` when none failed).
+
+Cluster: by default a :class:`distributed.LocalCluster` of ``workers`` processes (default:
+the cores), one thread each, and one numerical thread per worker (``NUMBA_NUM_THREADS``
+and the BLAS variables set to 1 in the workers, ``threads=1`` in :func:`treadsim.solve`);
+or an existing scheduler at ``scheduler`` (``tcp://host:8786``), whose workers must
+import the same treadsim and see ``DIR`` and the base scenario's folder at the same paths.
+
+Resuming: a run whose file exists with the run's hash and a finished status (success,
+ill-posed or failed: anything but interrupted) is skipped and counted. A run that raised
+(no file) is run again.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..errors import TreadsimError
+from ..output_paths import publish_bytes
+from .expand import Plan, Run, si_unit
+
+__all__ = ["StudySummary", "run_study", "solve_run", "finished", "write_manifest",
+           "MANIFEST", "RUNS", "FAILURES", "FINISHED_STATUSES", "open_client"]
+
+logger = logging.getLogger(__name__)
+
+MANIFEST, RUNS, FAILURES = "study.json", "runs", "failures.json"
+FINISHED_STATUSES = ("success", "ill-posed", "failed")
+ONE_THREAD = {k: "1" for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
+                               "OPENBLAS_NUM_THREADS")}
+Progress = Callable[[int, int, int], None]
+"""``progress(done, failed, remaining)`` after each run that ends."""
+
+
+@dataclass
+class StudySummary:
+    """What a call of :func:`run_study` did (counts of runs; wall time in s)."""
+
+    total: int
+    skipped: int = 0
+    done: int = 0
+    failed: int = 0
+    interrupted: bool = False
+    seconds: float = 0.0
+    failures: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def remaining(self) -> int:
+        return self.total - self.skipped - self.done - self.failed
+
+    def line(self) -> str:
+        """One line for the user."""
+        head = "interrupted" if self.interrupted else "finished"
+        return (f"study {head}: {self.done} run(s) solved, {self.failed} failed, "
+                f"{self.skipped} skipped (already finished), {self.remaining} remaining "
+                f"of {self.total}, {self.seconds:.3g} s")
+
+
+def solve_run(text: str, source: str, target: str) -> dict[str, Any]:
+    """Solve one run's scenario on one numerical thread and write ``target`` (atomically).
+
+    Runs on a worker. Returns ``{"status", "message", "seconds"}``; an exception (a bad
+    scenario, a full disk) reaches the client as the task's error.
+    """
+    from ..hdf5 import result_image
+    from ..solve import loads_scenario, solve
+
+    t0 = time.perf_counter()
+    result = solve(loads_scenario(text, source=source), threads=1, quiet=True)
+    publish_bytes(result_image(result), Path(target), overwrite=True)
+    return {"status": str(result.status), "message": result.message,
+            "seconds": time.perf_counter() - t0}
+
+
+def finished(path: Path, scenario_hash: str) -> bool:
+    """Whether ``path`` is a results file of the scenario ``scenario_hash`` with a
+    finished status (an unreadable or foreign file is not)."""
+    import h5py
+
+    if not path.is_file():
+        return False
+    try:
+        with h5py.File(path, "r") as f:
+            sha = f.attrs.get("scenario_sha256")
+            status = f.attrs.get("status")
+    except (OSError, ValueError, KeyError):
+        return False
+    sha = sha.decode() if isinstance(sha, bytes) else sha
+    status = status.decode() if isinstance(status, bytes) else status
+    return sha == scenario_hash and status in FINISHED_STATUSES
+
+
+def write_manifest(plan: Plan, folder: Path) -> Path:
+    """``folder/study.json``: the study text and every run's hash and levels."""
+    spec = plan.spec
+    data = {
+        "format": "treadsim-study/1", "name": spec.name, "design": spec.design,
+        "study_file": spec.source, "study_text": spec.text, "base_scenario": plan.source,
+        "test": plan.test, "shape": list(plan.design.shape) if plan.design.shape else None,
+        "dropped": plan.design.dropped,
+        "factors": [{"name": f.name, "key": f.key, "table": f.is_table,
+                     "unit": "" if f.is_table else si_unit(f.key),
+                     "labels": list(f.labels)} for f in spec.factors],
+        "runs": [{"index": r.index, "hash": r.hash,
+                  "levels": [{"label": lv.label, "si": lv.si, "index": lv.index}
+                             for lv in r.levels]} for r in plan.runs],
+    }
+    folder.mkdir(parents=True, exist_ok=True)
+    return publish_bytes(json.dumps(data, indent=1).encode(), folder / MANIFEST,
+                         overwrite=True)
+
+
+def open_client(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
+    """``(client, cluster)``: a client of the scheduler at ``scheduler``, or of a new
+    local cluster of ``workers`` one-thread processes (cluster None for a scheduler).
+
+    Raises:
+        TreadsimError: the scheduler cannot be reached, or ``workers`` < 1.
+    """
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="20s"), None
+        except (OSError, TimeoutError) as err:
+            raise TreadsimError(f"cannot reach the Dask scheduler at {scheduler} ({err})"
+                                ) from None
+    n = workers or os.cpu_count() or 1
+    if n < 1:
+        raise TreadsimError(f"--workers must be >= 1 (got {n})")
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None, env=dict(ONE_THREAD),
+                           silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
+              scheduler: str | None = None, client: Any = None,
+              progress: Progress | None = None) -> StudySummary:
+    """Run every run of ``plan`` not finished in ``folder`` (see the module docstring).
+
+    Args:
+        workers: local cluster size (default: the cores); ignored with a scheduler.
+        scheduler: address of an existing scheduler.
+        client: an existing :class:`distributed.Client` to use (neither is then opened
+            nor closed here).
+        progress: called as runs end (see :data:`Progress`).
+
+    Returns:
+        The counts; ``interrupted`` when Ctrl-C (or SIGTERM) stopped it: the futures
+        are cancelled, the cluster closed, finished runs kept.
+    """
+    start = time.perf_counter()
+    runs_dir = folder / RUNS
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    write_manifest(plan, folder)
+    todo = [r for r in plan.runs if not finished(runs_dir / r.file_name, r.hash)]
+    summary = StudySummary(total=len(plan.runs), skipped=len(plan.runs) - len(todo))
+    logger.info("%d run(s) to solve, %d skipped", len(todo), summary.skipped)
+    _write_failures(folder, summary)
+    if not todo:
+        summary.seconds = time.perf_counter() - start
+        return summary
+    own = client is None
+    cluster = None
+    if own:
+        client, cluster = open_client(workers, scheduler)
+    futures: dict[Any, Run] = {}
+    try:
+        from distributed import as_completed
+
+        for r in todo:
+            fut = client.submit(solve_run, r.text, plan.source, str(runs_dir / r.file_name),
+                                key=f"treadsim-run-{r.hash}-{time.time_ns()}", pure=False,
+                                retries=0)
+            futures[fut] = r
+        for fut in as_completed(list(futures)):
+            _record(fut, futures[fut], summary, folder)
+            if progress is not None:
+                progress(summary.done, summary.failed, summary.remaining)
+    except KeyboardInterrupt:
+        summary.interrupted = True
+        client.cancel(list(futures), force=True)
+    finally:
+        if own:
+            _close(client, cluster)
+        summary.seconds = time.perf_counter() - start
+    return summary
+
+
+def _record(fut: Any, run: Run, summary: StudySummary, folder: Path) -> None:
+    if fut.status == "finished":
+        out = fut.result()
+        if out["status"] == "failed":
+            _fail(summary, run, out["message"] or "failed", folder)
+        else:
+            summary.done += 1
+        return
+    if fut.status == "cancelled":
+        return
+    err = fut.exception()
+    _fail(summary, run, f"{type(err).__name__}: {err}", folder)
+
+
+def _fail(summary: StudySummary, run: Run, message: str, folder: Path) -> None:
+    summary.failed += 1
+    summary.failures.append({"index": run.index, "hash": run.hash, "message": message,
+                             "levels": [lv.label for lv in run.levels]})
+    logger.warning("run %d (%s) failed: %s", run.index, run.hash[:12], message)
+    _write_failures(folder, summary)
+
+
+def _write_failures(folder: Path, summary: StudySummary) -> None:
+    publish_bytes(json.dumps(summary.failures, indent=1).encode(), folder / FAILURES,
+                  overwrite=True)
+
+
+def _close(client: Any, cluster: Any) -> None:
+    """Close the client and the local cluster; a second Ctrl-C while closing is ignored
+    (the workers are daemon processes of this one and end with it)."""
+    for thing in (client, cluster):
+        if thing is None:
+            continue
+        try:
+            thing.close()
+        except (KeyboardInterrupt, OSError, RuntimeError, TimeoutError) as err:
+            logger.info("closing %s: %s", type(thing).__name__, err)
