@@ -1,0 +1,133 @@
+"""Study files: one-line errors with file, line, key, expected and found; the designs'
+run counts; constraints with a count; canonical scenarios and their hashes."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from study_builders import KB_MU, study_text
+
+from treadsim.errors import ScenarioError
+from treadsim.study.design import evaluate_condition
+from treadsim.study.expand import canonical_toml, expand
+from treadsim.study.study_file import load_study, loads_study
+
+
+def _plan(folder: Path, text: str):
+    path = folder / "s.toml"
+    path.write_text(text, encoding="utf-8")
+    return expand(load_study(path))
+
+
+def test_grid_is_the_full_factorial(study_dir: Path) -> None:
+    plan = expand(load_study(study_dir / "kb_mu.toml"))
+    assert len(plan.runs) == 2 * 4 and plan.design.shape == (2, 4)
+    kb = [r.levels[0].si for r in plan.runs]
+    mu = [r.levels[1].si for r in plan.runs]
+    assert kb == [6e6] * 4 + [7.6e6] * 4            # N/mm^2 -> Pa, the last factor fastest
+    assert mu == [0.8, 1.0, 1.2, 1.4] * 2
+
+
+def test_run_text_is_canonical_and_named_by_its_sha256(study_dir: Path) -> None:
+    plan = expand(load_study(study_dir / "kb_mu.toml"))
+    run = plan.runs[5]
+    assert run.hash == hashlib.sha256(run.text.encode("utf-8")).hexdigest()
+    data = tomllib.loads(run.text)
+    assert data["tread"]["kb"] == "7.6 N/mm^2" and data["friction"]["mu"] == 1.0
+    assert canonical_toml(data) == run.text          # a fixed point: one text per scenario
+    assert len({r.hash for r in plan.runs}) == 8
+
+
+def test_canonical_text_does_not_depend_on_key_order() -> None:
+    a = {"tread": {"kb": "6 N/mm^2", "loss_factor": 0.2}, "test": [{"name": "t", "n": 1}]}
+    b = {"test": [{"n": 1, "name": "t"}], "tread": {"loss_factor": 0.2, "kb": "6 N/mm^2"}}
+    assert canonical_toml(a) == canonical_toml(b)
+    assert tomllib.loads(canonical_toml(a)) == a
+
+
+def test_a_whole_friction_table_per_compound(study_dir: Path) -> None:
+    body = ('[[factor]]\nkey = "friction"\nlabels = ["A", "B"]\nvalues = [\n'
+            '  { law = "coulomb", mu = 1.2 },\n  { law = "coulomb", mu = 0.9 },\n]\n')
+    plan = _plan(study_dir, study_text(body, design="list"))
+    assert [tomllib.loads(r.text)["friction"] for r in plan.runs] == [
+        {"law": "coulomb", "mu": 1.2}, {"law": "coulomb", "mu": 0.9}]
+    assert [r.levels[0].label for r in plan.runs] == ["A", "B"]
+
+
+def test_constraints_drop_runs_and_count_them(study_dir: Path) -> None:
+    # kb * mu < 8e6 Pa: of 6e6 x {0.8, 1.0, 1.2, 1.4} and 7.6e6 x the same, the products
+    # 4.8, 6, 7.2, 8.4 and 6.08, 7.6, 9.12, 10.64 (1e6) keep 3 + 2 = 5
+    plan = _plan(study_dir, study_text(KB_MU, extra='constraints = ["tread.kb * '
+                                                    'friction_mu < 8e6"]'))
+    assert len(plan.runs) == 5 and plan.design.dropped == 3
+
+
+def test_lhs_is_seeded_and_log_scaled_within_bounds(study_dir: Path) -> None:
+    body = ('[[factor]]\nkey = "tread.kb"\nbounds = ["5 N/mm^2", "10 N/mm^2"]\n'
+            'scale = "log"\n\n[[factor]]\nkey = "friction.mu"\nbounds = [0.8, 1.4]\n')
+    text = study_text(body, design="lhs", extra="samples = 8\nseed = 3")
+    a, b = _plan(study_dir, text), _plan(study_dir, text)
+    assert [r.hash for r in a.runs] == [r.hash for r in b.runs]
+    kb = np.array([r.levels[0].si for r in a.runs])
+    mu = np.array([r.levels[1].si for r in a.runs])
+    assert np.all((kb >= 5e6) & (kb <= 10e6)) and np.all((mu >= 0.8) & (mu <= 1.4))
+    # Latin hypercube in log kb: one sample in each eighth of [log 5e6, log 1e7]
+    strata = np.floor(8 * np.log(kb / 5e6) / math.log(2)).astype(int)
+    assert sorted(strata) == list(range(8))
+
+
+def test_sobol_rounds_up_to_a_power_of_two(study_dir: Path) -> None:
+    body = '[[factor]]\nkey = "friction.mu"\nbounds = [0.8, 1.4]\n'
+    plan = _plan(study_dir, study_text(body, design="sobol", extra="samples = 5"))
+    assert len(plan.runs) == 8
+
+
+@pytest.mark.parametrize(("text", "line", "words"), [
+    ('[study]\nscenario = "base.toml"\ndesign = "grd"\n', 3, "did you mean 'grid'"),
+    ('[study]\nscenario = "base.toml"\n[[factor]]\nkey = "tread.kb"\nvalues = []\n', 3,
+     "factor[0].values must be a non-empty list"),
+    ('[study]\nscenario = "base.toml"\ndesign = "list"\n[[factor]]\nkey = "tread.kb"\n'
+     'values = ["6 N/mm^2"]\n[[factor]]\nkey = "friction.mu"\nvalues = [1.0, 1.2]\n', None,
+     "the same number of values"),
+    ('[study]\nscenario = "base.toml"\ndesgin = "grid"\n', 3, "study.desgin is not a known"),
+])
+def test_study_file_errors_are_one_line_with_the_line(study_dir: Path, text: str,
+                                                      line: int | None, words: str) -> None:
+    path = study_dir / "bad.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(ScenarioError) as info:
+        expand(load_study(path))
+    msg = str(info.value)
+    assert "\n" not in msg and words in msg
+    assert msg.startswith(f"{path}:{line}: " if line else f"{path}")
+
+
+def test_a_value_with_the_wrong_unit_names_the_factor_line(study_dir: Path) -> None:
+    body = '[[factor]]\nkey = "tread.kb"\nvalues = ["6 N/mm^2", "7 N/mm"]\n'
+    path = study_dir / "bad.toml"
+    path.write_text(study_text(body), encoding="utf-8")
+    with pytest.raises(ScenarioError) as info:
+        expand(load_study(path))
+    msg = str(info.value)
+    assert msg.startswith(f"{path}:6: ") and "tread_kb = 7 N/mm" in msg
+    assert "N/mm^2" in msg and "'7 N/mm'" in msg and "\n" not in msg
+
+
+def test_conditions_allow_arithmetic_only() -> None:
+    names = {"tread.kb": 6e6, "mu": 1.2}
+    assert evaluate_condition("tread.kb * mu < 8e6", names)
+    assert not evaluate_condition("1 < mu < 1.1 or abs(-mu) > 2", names)
+    for bad in ("__import__('os')", "mu.__class__", "[mu]", "nope > 1"):
+        with pytest.raises(ValueError):
+            evaluate_condition(bad, names)
+
+
+def test_the_shipped_study_expands() -> None:
+    path = Path(__file__).resolve().parents[2] / "scenarios/studies/lat100_kb_mu.toml"
+    plan = expand(loads_study(path.read_text(encoding="utf-8"), source=str(path)))
+    assert len(plan.runs) == 9 and plan.test == "alpha-sweep"
