@@ -214,11 +214,21 @@ def collect(folder: str | Path) -> tuple[Path, Path, Any]:
     folder = Path(folder)
     ds = study_dataset(folder)
     nc = folder / "study.nc"
-    image = ds.to_netcdf(path=None, engine="h5netcdf", invalid_netcdf=False)
+    image = _netcdf_image(ds)
     publish_bytes(bytes(image), nc, overwrite=True)
     out = folder / "study.csv"
     publish_bytes(flat_csv(ds).encode("utf-8"), out, overwrite=True)
     return nc, out, ds
+
+
+def _netcdf_image(ds: Any) -> bytes:
+    """The netCDF-4 bytes of ``ds`` (h5netcdf), built in memory. Dask's local
+    scheduler is forced for the call: with a ``distributed`` client alive, xarray would
+    take a cluster-wide lock named after the in-memory file, which the scheduler refuses."""
+    import dask
+
+    with dask.config.set(scheduler="synchronous"):
+        return bytes(ds.to_netcdf(path=None, engine="h5netcdf"))
 
 
 def flat_csv(ds: Any) -> str:

@@ -1,0 +1,88 @@
+"""A study of 8 runs on a two-worker local cluster: one file per run, resumed without
+rerunning, collected into a data set equal to the single runs (and to a run solved here)."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from treadsim.hdf5 import read_result
+from treadsim.solve import loads_scenario, solve
+from treadsim.study.collect import collect
+from treadsim.study.expand import expand
+from treadsim.study.run import RUNS, run_study
+from treadsim.study.study_file import load_study
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def client():
+    from distributed import Client, LocalCluster
+
+    from treadsim.study.run import ONE_THREAD
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None, env=dict(ONE_THREAD)) as cluster, \
+            Client(cluster) as c:
+        yield c
+
+
+def test_eight_runs_resume_and_collect(study_dir: Path, client) -> None:
+    plan = expand(load_study(study_dir / "kb_mu.toml"))
+    out = study_dir / "out"
+    seen: list[tuple[int, int, int]] = []
+    summary = run_study(plan, out, client=client, progress=lambda *a: seen.append(a))
+    assert (summary.done, summary.failed, summary.skipped) == (8, 0, 0)
+    assert seen[-1] == (8, 0, 0) and len(seen) == 8
+    files = sorted((out / RUNS).glob("*.h5"))
+    assert [f.stem for f in files] == sorted(r.hash for r in plan.runs)
+    assert not list((out / RUNS).glob(".*"))          # no temporary file left
+
+    again = run_study(plan, out, client=client)
+    assert (again.done, again.skipped) == (0, 8)
+
+    nc, csv, _ = collect(out)
+    ds = xr.open_dataset(nc, engine="h5netcdf")
+    assert dict(ds.sizes) == {"tread_kb": 2, "friction_mu": 4, "slip_angle": 5}
+    np.testing.assert_array_equal(ds.tread_kb.values, [6e6, 7.6e6])      # N/mm^2 in Pa
+    np.testing.assert_array_equal(ds.friction_mu.values, [0.8, 1.0, 1.2, 1.4])
+    np.testing.assert_allclose(ds.slip_angle.values, np.deg2rad([0, 5, 10, 15, 20]))
+    assert ds.tread_kb.attrs["units"] == "N/m^2" and ds.Fy.attrs["units"] == "N"
+    assert tomllib.loads(ds.attrs["study"])["study"]["name"] == "tiny"
+    assert set(ds.status.values.ravel()) == {"success"}
+    for r in plan.runs:
+        test = read_result(out / RUNS / r.file_name).test("sweep")
+        cell = ds.sel(tread_kb=r.levels[0].si, friction_mu=r.levels[1].si)
+        np.testing.assert_array_equal(cell.Fy.values, test.fy)
+        np.testing.assert_array_equal(cell.Mz.values, test.mz)
+        assert str(cell.run_hash.values) == r.hash
+        assert float(cell.peak_Fy) == np.max(np.abs(test.fy))
+    # one run solved here, from its own text, on one thread
+    here = solve(loads_scenario(plan.runs[3].text, source=plan.source), threads=1)
+    cell = ds.sel(tread_kb=6e6, friction_mu=1.4)
+    np.testing.assert_allclose(cell.Fy.values, here.test("sweep").fy, rtol=1e-12, atol=0)
+    # the flat CSV: a header and one row per run and slip angle
+    rows = csv.read_text(encoding="utf-8").splitlines()
+    assert len(rows) == 1 + 8 * 5 and rows[0].startswith("tread_kb [N/m^2],friction_mu,")
+    ds.close()
+
+
+def test_a_failing_run_is_recorded_and_the_study_goes_on(study_dir: Path, client) -> None:
+    import json
+
+    # a run whose scenario cannot be solved: the grid of 1 x 1 is refused by the method
+    # (only where it is solved: validation is switched off for this plan)
+    body = ('[[factor]]\nkey = "grid.nx"\nvalues = [8, 1]\n')
+    (study_dir / "nx.toml").write_text(
+        '[study]\nname = "nx"\nscenario = "base.toml"\ndesign = "list"\n' + body,
+        encoding="utf-8")
+    plan = expand(load_study(study_dir / "nx.toml"), validate=False)
+    summary = run_study(plan, study_dir / "nx", client=client)
+    assert (summary.done, summary.failed) == (1, 1)
+    failures = json.loads((study_dir / "nx" / "failures.json").read_text())
+    assert [f["index"] for f in failures] == [1] and failures[0]["message"]
