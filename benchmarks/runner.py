@@ -23,7 +23,8 @@ from pathlib import Path
 FULL_GRIDS = [(100, 10), (200, 50), (400, 100), (1000, 200)]
 QUICK_GRIDS = [(200, 50), (400, 100)]
 LAWS = ("coulomb", "exponential")
-SECTIONS = ("compile", "kernels", "thermal", "hardware", "closed-form", "end-to-end", "memory")
+SECTIONS = ("compile", "kernels", "thermal", "hardware", "closed-form", "end-to-end", "memory",
+            "study")
 QUICK_SECTIONS = ("kernels", "thermal", "hardware", "closed-form")
 DEFAULT_JSON = Path(__file__).resolve().parent / "results" / "latest.json"
 BUDGETS = {  # seconds: one Numba call at 1 thread, one Numba measurement, one twin grid
@@ -202,6 +203,9 @@ def run(argv: list[str] | None = None) -> dict:
     if "memory" in args.sections:
         print("memory: 1000 x 200 in a subprocess ...", file=sys.stderr, flush=True)
         results["memory"] = end_to_end.memory(tmp)
+    if "study" in args.sections:
+        from .study_bench import study_section
+        results["study"] = study_section(args.quick)
     results["targets"] = targets.evaluate(kernels)
     results["target_definitions"] = dict(targets.TARGETS)
     try:
