@@ -153,9 +153,10 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument("--overwrite", action="store_true", help="replace existing plots")
     plot.set_defaults(func=_plot)
 
-    from . import cli_analysis, cli_report
+    from . import cli_analysis, cli_report, cli_study
     cli_analysis.add_commands(sub)
     cli_report.add_report(sub)
+    cli_study.add_commands(sub)
     return p
 
 
