@@ -146,18 +146,28 @@ def test_every_scenario_runs_writes_and_reads_back(path, tmp_path):
                                   ("pneumatic_trail", "pneumatic_trail"),
                                   ("slip_angle", "slip_angle"), ("load", "load")):
                 assert_array_equal(g[ds_name][()], getattr(mem, attr), err_msg=ds_name)
+            # format 3 (issue 16.4): one axis per test, a dimension scale; the inputs of a
+            # grid of two or more are coordinates along "point" (xarray: one dimension)
             scales = set(g["Fy"].dims[0].keys())
-            assert swept <= scales, (name, scales)
+            coordinates = set(g["Fy"].attrs.get("coordinates", "").split())
+            assert len(scales) == 1 and swept <= scales | coordinates, (name, scales)
+            if len(swept) > 1:
+                assert scales == {"point"} and coordinates == swept, (name, coordinates)
 
 
-def test_two_sweeps_are_both_dimension_scales(tmp_path):
+def test_two_sweeps_are_one_point_axis_with_both_inputs_as_coordinates(tmp_path):
+    """Format 3 (issue 16.4; format 2 attached both inputs as scales of the one axis,
+    which xarray read as two dimensions of 305)."""
     out = treadsim.write_result(solved(COMPOUND_A), tmp_path / "A.h5")
     with h5py.File(out, "r") as f:
         g = f["tests/load-sweep"]
         assert g.attrs["swept"] == "load,slip_angle"
         for ds_name in ("Fy", "Fx", "Mz", "Fz"):
-            assert {"load", "slip_angle"} <= set(g[ds_name].dims[0].keys()), ds_name
-        assert g["load"].is_scale and g["slip_angle"].is_scale
+            assert set(g[ds_name].dims[0].keys()) == {"point"}, ds_name
+            assert set(g[ds_name].attrs["coordinates"].split()) == {"load", "slip_angle"}
+        assert g["point"].is_scale and not g["load"].is_scale
+        assert not g["slip_angle"].is_scale
+        assert_array_equal(g["point"][()], np.arange(5 * 61))
         assert set(f["tests/alpha-sweep/Fy"].dims[0].keys()) == {"slip_angle"}
 
 
