@@ -75,7 +75,7 @@ def study_section(quick: bool) -> dict[str, Any]:
     from distributed import Client, LocalCluster
 
     from treadsim.study.expand import expand
-    from treadsim.study.run import ONE_THREAD, run_study, solve_run
+    from treadsim.study.run import WORKER_ENV, run_study, solve_run
     from treadsim.study.study_file import load_study
 
     logging.getLogger("treadsim").setLevel(logging.ERROR)
@@ -93,7 +93,7 @@ def study_section(quick: bool) -> dict[str, Any]:
         t0 = time.perf_counter()
         for n in (1, 2):
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, env=dict(ONE_THREAD),
+                                   dashboard_address=None, env=dict(WORKER_ENV),
                                    silence_logs=logging.ERROR)
             clients[n] = (Client(cluster), cluster)
         out["startup_s"] = time.perf_counter() - t0

@@ -92,6 +92,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise TreadsimError(f"--workers must be >= 1 (got {args.workers})")
     plan = expand(load_study(args.study))
+    _quiet_dask(args.verbose)
     bar = None if args.no_progress else _Bar(len(plan.runs), plan.spec.name)
     try:
         summary = run_study(plan, args.output, workers=args.workers,
@@ -109,6 +110,16 @@ def _run(args: argparse.Namespace) -> int:
         return EXIT_FAILED
     _write_collection(args.output)
     return EXIT_FAILED if summary.failed else EXIT_OK
+
+
+def _quiet_dask(verbose: bool) -> None:
+    """Dask's own log lines (INFO and the tracebacks of closing connections) only
+    with -v; the study's own messages stay."""
+    import logging
+
+    if not verbose:
+        for name in ("distributed", "tornado"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 def _collect(args: argparse.Namespace) -> int:

@@ -24,10 +24,10 @@ pytestmark = pytest.mark.slow
 def client():
     from distributed import Client, LocalCluster
 
-    from treadsim.study.run import ONE_THREAD
+    from treadsim.study.run import WORKER_ENV
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None, env=dict(ONE_THREAD)) as cluster, \
+                      dashboard_address=None, env=dict(WORKER_ENV)) as cluster, \
             Client(cluster) as c:
         yield c
 

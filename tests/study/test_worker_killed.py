@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 from study_builders import base_text
 
-from treadsim.study.run import ONE_THREAD, RUNS, finished
+from treadsim.study.run import RUNS, WORKER_ENV, finished
 
 pytestmark = pytest.mark.slow
 
@@ -41,7 +41,7 @@ def _wait(condition, what: str, timeout: float = TIMEOUT) -> None:
 @pytest.fixture
 def cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Popen]]]:
     """(scheduler address, [worker processes]) of a scheduler and two workers."""
-    env = {**os.environ, **ONE_THREAD}
+    env = {**os.environ, **WORKER_ENV}
     sched_file = tmp_path / "scheduler.json"
     procs: list[subprocess.Popen] = []
     log = open(tmp_path / "cluster.log", "wb")  # noqa: SIM115 - closed in the teardown

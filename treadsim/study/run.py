@@ -38,7 +38,8 @@ from ..output_paths import publish_bytes
 from .expand import Plan, Run, si_unit
 
 __all__ = ["StudySummary", "run_study", "solve_run", "finished", "write_manifest",
-           "MANIFEST", "RUNS", "FAILURES", "FINISHED_STATUSES", "open_client"]
+           "MANIFEST", "RUNS", "FAILURES", "FINISHED_STATUSES", "open_client", "ONE_THREAD",
+           "WORKER_ENV"]
 
 logger = logging.getLogger(__name__)
 
@@ -46,6 +47,9 @@ MANIFEST, RUNS, FAILURES = "study.json", "runs", "failures.json"
 FINISHED_STATUSES = ("success", "ill-posed", "failed")
 ONE_THREAD = {k: "1" for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
                                "OPENBLAS_NUM_THREADS")}
+WORKER_ENV = {**ONE_THREAD, "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}
+"""Environment of a local cluster's workers: one numerical thread, and no statistical
+profiler (it samples every thread every 10 ms; there is no dashboard to show it)."""
 Progress = Callable[[int, int, int], None]
 """``progress(done, failed, remaining)`` after each run that ends."""
 
@@ -147,9 +151,22 @@ def open_client(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
     if n < 1:
         raise TreadsimError(f"--workers must be >= 1 (got {n})")
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, env=dict(ONE_THREAD),
+                           dashboard_address=None, env=dict(WORKER_ENV),
                            silence_logs=logging.ERROR)
-    return Client(cluster), cluster
+    client = Client(cluster)
+    client.run(_ignore_interrupts)
+    return client, cluster
+
+
+def _ignore_interrupts() -> None:
+    """In a local worker: ignore SIGINT. A Ctrl-C reaches the whole process group; the
+    client alone handles it (cancels, closes the cluster), so workers do not die with a
+    traceback each while their runs are being cancelled."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
