@@ -117,6 +117,8 @@ def _quiet_dask(verbose: bool) -> None:
     with -v; the study's own messages stay."""
     import logging
 
+    import distributed  # noqa: F401 - its import sets its loggers' levels; ours come after
+
     if not verbose:
         for name in ("distributed", "tornado"):
             logging.getLogger(name).setLevel(logging.CRITICAL)
