@@ -140,7 +140,7 @@ def _write_collection(folder: Path) -> None:
     counts = {s: int(np.sum(status == s)) for s in sorted(set(status))}
     print(f"wrote {nc} and {csv} (" + ", ".join(f"{v} {k}" for k, v in counts.items())
           + ")")
-    if ds["status"].dims == ("run",):
+    if ds["status"].dims == ("run",) and not ds.attrs.get("saltelli_n"):
         return
     indices = study_sensitivity(ds)
     for name, ix in indices.items():

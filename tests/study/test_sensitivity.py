@@ -70,3 +70,31 @@ def test_the_figure_is_written(tmp_path: Path) -> None:
     ix = grid_indices(np.array([[0.0, 3.0], [1.0, 4.0]]), ["a", "b"])
     path = sensitivity_figure({"peak_Fy": ix}, tmp_path / "s.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_study_sensitivity_of_a_saltelli_layout(study_dir: Path) -> None:
+    # y = kb / 1e6 + 10 mu, kb ~ U(5e6, 1e7), mu ~ U(0.8, 1.4): Var = 25/12 + 100 (0.36/12)
+    # -> S_kb = (25/12) / (25/12 + 3) = 0.4098, S_mu = 0.5902, additive: S_T = S
+    import xarray as xr
+    from study_builders import study_text
+
+    from treadsim.study.expand import expand
+    from treadsim.study.sensitivity import study_sensitivity
+    from treadsim.study.study_file import load_study
+
+    body = ('[[factor]]\nkey = "tread.kb"\nbounds = ["5 N/mm^2", "10 N/mm^2"]\n\n'
+            '[[factor]]\nkey = "friction.mu"\nbounds = [0.8, 1.4]\n')
+    path = study_dir / "s.toml"
+    path.write_text(study_text(body, design="sobol", extra="samples = 1024\n"
+                                                         "sensitivity = true"))
+    plan = expand(load_study(path), validate=False)
+    x = np.array([[lv.si for lv in r.levels] for r in plan.runs])
+    y = x[:, 0] / 1e6 + 10 * x[:, 1]
+    ds = xr.Dataset({"peak_Fy": ("run", y), "status": ("run", ["success"] * len(y))},
+                    attrs={"saltelli_n": plan.design.saltelli_n,
+                           "factors": "tread_kb,friction_mu"})
+    ix = study_sensitivity(ds)["peak_Fy"]
+    s_kb = (25 / 12) / (25 / 12 + 3)
+    assert ix.factors == ("tread_kb", "friction_mu")
+    np.testing.assert_allclose(ix.first, [s_kb, 1 - s_kb], atol=0.03)
+    np.testing.assert_allclose(ix.total, [s_kb, 1 - s_kb], atol=0.03)

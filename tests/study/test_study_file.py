@@ -131,3 +131,31 @@ def test_the_shipped_study_expands() -> None:
     path = Path(__file__).resolve().parents[2] / "scenarios/studies/lat100_kb_mu.toml"
     plan = expand(loads_study(path.read_text(encoding="utf-8"), source=str(path)))
     assert len(plan.runs) == 9 and plan.test == "alpha-sweep"
+
+
+def test_sobol_sensitivity_lays_out_saltelli_matrices(study_dir: Path) -> None:
+    body = ('[[factor]]\nkey = "tread.kb"\nbounds = ["5 N/mm^2", "10 N/mm^2"]\n\n'
+            '[[factor]]\nkey = "friction.mu"\nbounds = [0.8, 1.4]\n')
+    plan = _plan(study_dir, study_text(body, design="sobol",
+                                       extra="samples = 4\nsensitivity = true"))
+    n, d = 4, 2
+    assert plan.design.saltelli_n == n and len(plan.runs) == n * (d + 2)
+    x = np.array([[lv.si for lv in r.levels] for r in plan.runs])
+    a, b = x[:n], x[n:2 * n]
+    for i in range(d):                      # AB_i: A with column i from B
+        ab = x[(2 + i) * n:(3 + i) * n]
+        np.testing.assert_array_equal(ab[:, i], b[:, i])
+        others = [j for j in range(d) if j != i]
+        np.testing.assert_array_equal(ab[:, others], a[:, others])
+
+
+def test_sensitivity_needs_the_sobol_design_and_no_constraints(study_dir: Path) -> None:
+    body = '[[factor]]\nkey = "friction.mu"\nbounds = [0.8, 1.4]\n'
+    for design, extra, words in (
+            ("lhs", "samples = 4\nsensitivity = true", 'unless design = "sobol"'),
+            ("sobol", 'samples = 4\nsensitivity = true\nconstraints = ["friction.mu < 1"]',
+             "breaks the Saltelli layout")):
+        path = study_dir / "bad.toml"
+        path.write_text(study_text(body, design=design, extra=extra), encoding="utf-8")
+        with pytest.raises(ScenarioError, match=words):
+            load_study(path)

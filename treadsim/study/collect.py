@@ -18,7 +18,9 @@ The Dataset (:func:`study_dataset`):
   when the scenario has ``[wear]``), and ``rank_peak_Fy`` (1 = the largest,
   :func:`treadsim.analysis.ranking.rank`);
 * attributes: the study file's text (``study``), its name, design, base scenario, test,
-  the constraint count ``dropped``; every variable has ``units`` and ``description``.
+  the constraint count ``dropped``, ``factors`` (the factor names, comma-separated),
+  ``saltelli_n`` (the base count of a Saltelli layout, else 0); every variable has
+  ``units`` and ``description``.
 """
 
 from __future__ import annotations
@@ -197,7 +199,9 @@ def study_dataset(folder: str | Path) -> Any:
                              "scenario hash: the run's file is runs/<hash>.h5"})
     attrs = {"study": m["study_text"], "study_name": m["name"], "design": m["design"],
              "base_scenario": m["base_scenario"], "test": m["test"],
-             "dropped": int(m["dropped"]), "Conventions": "treadsim-study/1"}
+             "dropped": int(m["dropped"]), "saltelli_n": int(m.get("saltelli_n", 0)),
+             "factors": ",".join(f["name"] for f in factors),
+             "Conventions": "treadsim-study/1"}
     return xr.Dataset(data_vars, coords=coords, attrs=attrs)
 
 

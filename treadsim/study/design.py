@@ -3,6 +3,9 @@
 * ``grid``: the full factorial of every factor's ``values`` (n_1 x n_2 x ... runs, the
   last factor varying fastest);
 * ``list``: run i takes the i-th value of every factor (all factors equally long);
+* ``sobol`` with ``sensitivity = true``: Saltelli's layout of N = ``samples`` (rounded up
+  to a power of 2) base points, N (d + 2) runs, for the Sobol' indices of
+  :mod:`treadsim.study.sensitivity` (no constraints then: they would break the layout);
 * ``lhs`` / ``sobol``: ``samples`` space-filling points of the unit cube from
   :mod:`scipy.stats.qmc` (Latin hypercube; scrambled Sobol', ``samples`` rounded up to a
   power of 2 as its balance needs), seeded with ``seed``, mapped to each factor's
@@ -53,11 +56,14 @@ class Design:
     """The runs of a study, one tuple of :class:`Level` (in factor order) per run.
 
     ``dropped`` runs were removed by the constraints; ``shape`` is the full-factorial
-    shape (grid design only, before constraints), else None."""
+    shape (grid design only, before constraints), else None; ``saltelli_n`` the base
+    sample count N of a Saltelli layout (runs ``A``, ``B``, ``AB_1``, ..., ``AB_d``, N
+    each; :func:`treadsim.study.sensitivity.saltelli_rows`), else 0."""
 
     runs: tuple[tuple[Level, ...], ...]
     dropped: int
     shape: tuple[int, ...] | None
+    saltelli_n: int = 0
 
 
 def si_value(value: Any) -> float:
@@ -95,7 +101,9 @@ def design_runs(spec: StudySpec) -> Design:
     else:
         runs = _sampled(spec)
     kept = [r for r in runs if _allowed(spec, r)]
-    return Design(runs=tuple(kept), dropped=len(runs) - len(kept), shape=shape)
+    n = len(runs) // (len(spec.factors) + 2) if spec.sensitivity else 0
+    return Design(runs=tuple(kept), dropped=len(runs) - len(kept), shape=shape,
+                  saltelli_n=n)
 
 
 def _levels(spec: StudySpec, f: Factor) -> list[Level]:
@@ -149,6 +157,11 @@ def _sampled(spec: StudySpec) -> list[tuple[Level, ...]]:
     bounds = [_bound(spec, f) for f in spec.factors]
     if spec.design == "lhs":
         u = qmc.LatinHypercube(d=d, seed=spec.seed).random(spec.samples)
+    elif spec.sensitivity:
+        from .sensitivity import saltelli_rows, saltelli_samples
+
+        n = 2 ** max(0, math.ceil(math.log2(spec.samples)))
+        u = saltelli_rows(*saltelli_samples(n, d, seed=spec.seed))
     else:
         m = max(0, math.ceil(math.log2(spec.samples)))
         u = qmc.Sobol(d=d, scramble=True, seed=spec.seed).random_base2(m)

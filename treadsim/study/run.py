@@ -119,7 +119,7 @@ def write_manifest(plan: Plan, folder: Path) -> Path:
         "format": "treadsim-study/1", "name": spec.name, "design": spec.design,
         "study_file": spec.source, "study_text": spec.text, "base_scenario": plan.source,
         "test": plan.test, "shape": list(plan.design.shape) if plan.design.shape else None,
-        "dropped": plan.design.dropped,
+        "dropped": plan.design.dropped, "saltelli_n": plan.design.saltelli_n,
         "factors": [{"name": f.name, "key": f.key, "table": f.is_table,
                      "unit": "" if f.is_table else si_unit(f.key),
                      "labels": list(f.labels)} for f in spec.factors],

@@ -164,21 +164,27 @@ OUTPUTS = ("peak_Fy", "cornering_stiffness", "abrasion_loss_total")
 
 
 def study_sensitivity(ds: Any) -> dict[str, Indices]:
-    """Indices of each of :data:`OUTPUTS` the study data set ``ds`` has, for a grid
-    design (dims = factors); an output with a missing cell is left out (logged)."""
+    """Indices of each of :data:`OUTPUTS` the study data set ``ds`` has: exact for a
+    grid design (dims = factors), Saltelli/Jansen for a Saltelli layout (dim ``run``,
+    attribute ``saltelli_n``); an output with a missing value is left out (logged)."""
     import logging
 
     log = logging.getLogger(__name__)
     dims = list(ds["status"].dims)
-    if dims == ["run"]:
-        raise ValueError("the sensitivity of a study needs the grid design (full "
-                         "factorial); a sampled design has no Saltelli layout")
+    n = int(ds.attrs.get("saltelli_n", 0))
+    if dims == ["run"] and not n:
+        raise ValueError("the sensitivity of a study needs the grid design or the sobol "
+                         "design with sensitivity = true (Saltelli's layout)")
+    factors = str(ds.attrs.get("factors", "")).split(",")
     out = {}
     for name in OUTPUTS:
         if name not in ds:
             continue
         try:
-            out[name] = grid_indices(ds[name].transpose(*dims).values, dims)
+            if dims == ["run"]:
+                out[name] = saltelli_indices(ds[name].values, len(factors), factors)
+            else:
+                out[name] = grid_indices(ds[name].transpose(*dims).values, dims)
         except ValueError as err:
             log.warning("no sensitivity of %s: %s", name, err)
     return out

@@ -24,7 +24,7 @@ __all__ = ["Factor", "StudySpec", "load_study", "loads_study", "DESIGNS", "SCALE
 DESIGNS = ("grid", "list", "lhs", "sobol")
 SCALES = ("linear", "log")
 _STUDY_KEYS = ("name", "scenario", "design", "test", "samples", "seed", "constraints",
-               "description")
+               "description", "sensitivity")
 _FACTOR_KEYS = ("key", "name", "values", "labels", "bounds", "scale")
 _TOP_KEYS = ("study", "set", "factor")
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
@@ -73,6 +73,9 @@ class StudySpec:
     seed: int = 0
     constraints: tuple[str, ...] = ()
     fixed: dict[str, Any] = field(default_factory=dict)
+    sensitivity: bool = False
+    """``sobol`` design only: lay the runs out as Saltelli's matrices (``samples`` x
+    (factors + 2) runs), so that Sobol' indices can be estimated from them."""
     source: str = "<string>"
     text: str = ""
 
@@ -131,6 +134,15 @@ def loads_study(text: str, source: str = "<string>") -> StudySpec:
     if not isinstance(constraints, list) or not all(isinstance(c, str) for c in constraints):
         raise err("study.constraints", 'a list of conditions, e.g. ["test.load < 100"]',
                   constraints)
+    sensitivity = study.get("sensitivity", False)
+    if not isinstance(sensitivity, bool):
+        raise err("study.sensitivity", "true or false", sensitivity)
+    if sensitivity and design != "sobol":
+        raise err("study.sensitivity", 'false unless design = "sobol" (a grid has its '
+                  "sensitivity anyway)", sensitivity)
+    if sensitivity and constraints:
+        raise err("study.constraints", "absent with sensitivity = true (dropping runs "
+                  "breaks the Saltelli layout)", constraints)
     fixed = data.get("set", {})
     if not isinstance(fixed, dict):
         raise err("set", 'a table of dotted keys, e.g. "grid.nx" = 40', fixed)
@@ -146,7 +158,8 @@ def loads_study(text: str, source: str = "<string>") -> StudySpec:
     folder = Path(source).parent if source != "<string>" else Path.cwd()
     return StudySpec(name=name, scenario=(folder / base), design=design, factors=factors,
                      test=test, samples=samples, seed=seed,
-                     constraints=tuple(constraints), fixed=fixed, source=source, text=text)
+                     constraints=tuple(constraints), fixed=fixed, sensitivity=sensitivity,
+                     source=source, text=text)
 
 
 class _Errors:
