@@ -85,7 +85,7 @@ def test_study_sensitivity_of_a_saltelli_layout(study_dir: Path) -> None:
     body = ('[[factor]]\nkey = "tread.kb"\nbounds = ["5 N/mm^2", "10 N/mm^2"]\n\n'
             '[[factor]]\nkey = "friction.mu"\nbounds = [0.8, 1.4]\n')
     path = study_dir / "s.toml"
-    path.write_text(study_text(body, design="sobol", extra="samples = 1024\n"
+    path.write_text(study_text(body, design="sobol", extra="samples = 256\n"
                                                          "sensitivity = true"))
     plan = expand(load_study(path), validate=False)
     x = np.array([[lv.si for lv in r.levels] for r in plan.runs])
@@ -96,5 +96,5 @@ def test_study_sensitivity_of_a_saltelli_layout(study_dir: Path) -> None:
     ix = study_sensitivity(ds)["peak_Fy"]
     s_kb = (25 / 12) / (25 / 12 + 3)
     assert ix.factors == ("tread_kb", "friction_mu")
-    np.testing.assert_allclose(ix.first, [s_kb, 1 - s_kb], atol=0.03)
-    np.testing.assert_allclose(ix.total, [s_kb, 1 - s_kb], atol=0.03)
+    np.testing.assert_allclose(ix.first, [s_kb, 1 - s_kb], atol=0.01)
+    np.testing.assert_allclose(ix.total, [s_kb, 1 - s_kb], atol=0.01)
