@@ -92,6 +92,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise TreadsimError(f"--workers must be >= 1 (got {args.workers})")
     plan = expand(load_study(args.study))
+    _quiet_dask(args.verbose)
     bar = None if args.no_progress else _Bar(len(plan.runs), plan.spec.name)
     try:
         summary = run_study(plan, args.output, workers=args.workers,
@@ -111,6 +112,18 @@ def _run(args: argparse.Namespace) -> int:
     return EXIT_FAILED if summary.failed else EXIT_OK
 
 
+def _quiet_dask(verbose: bool) -> None:
+    """Dask's own log lines (INFO and the tracebacks of closing connections) only
+    with -v; the study's own messages stay."""
+    import logging
+
+    import distributed  # noqa: F401 - its import sets its loggers' levels; ours come after
+
+    if not verbose:
+        for name in ("distributed", "tornado"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
+
+
 def _collect(args: argparse.Namespace) -> int:
     _write_collection(args.folder)
     return EXIT_OK
@@ -127,7 +140,7 @@ def _write_collection(folder: Path) -> None:
     counts = {s: int(np.sum(status == s)) for s in sorted(set(status))}
     print(f"wrote {nc} and {csv} (" + ", ".join(f"{v} {k}" for k, v in counts.items())
           + ")")
-    if ds["status"].dims == ("run",):
+    if ds["status"].dims == ("run",) and not ds.attrs.get("saltelli_n"):
         return
     indices = study_sensitivity(ds)
     for name, ix in indices.items():
