@@ -30,7 +30,8 @@ def _elastic_call(p, state) -> np.ndarray:
     n = p.drive.shape[0]
     out, eout = np.empty((n, L.N_OUT)), np.empty((n, L.N_EOUT))
     tk.advance_elastic(ex, ey, sliding, 0, p.x, p.y, p.qz, p.entry, p.entry_frac,
-                       np.full(p.ny, A), p.params, p.friction, carcass, cstate, p.drive,
+                       np.full(p.ny, A), p.params, p.friction, carcass, cstate,
+                       np.zeros((3, cstate.size)), p.drive,
                        np.zeros((p.ny, p.nx, 2)), np.zeros((p.ny, p.nx)), out, eout)
     return eout
 

@@ -89,7 +89,8 @@ def compile_here(kinds: tuple[str, ...]) -> None:
             carcass = np.zeros(L.N_CARCASS)
             carcass[[L.C_KY, L.C_TENSION, L.C_FOUNDATION, L.C_TOL, L.C_MAX_ITER]] = 1.0
             advance_elastic(*state(), 0, x, y, qz, entry, entry_frac, np.ones(1), params,
-                            friction, carcass, np.zeros(L.S_W + 2), drive,
+                            friction, carcass, np.zeros(L.S_W + 2), np.zeros((3, L.S_W + 2)),
+                            drive,
                             np.zeros((1, 2, 2)), np.zeros((1, 2)), np.empty((1, L.N_OUT)),
                             np.empty((1, L.N_EOUT)))
         elif kind == "thermal":

@@ -11,7 +11,8 @@ parallel; the branch-free row loop of the radial return is in
 buffer that becomes the state when the step is committed (no copy per step).
 
     advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
-                    params, friction, carcass, cstate, drive, cell_g, cell_qy, out, eout)
+                    params, friction, carcass, cstate, predictor, drive, cell_g, cell_qy,
+                    out, eout)
 
 (all float64 unless noted; layouts in :mod:`treadsim_kernels.layout`):
 
@@ -27,6 +28,12 @@ buffer that becomes the state when the step is committed (no copy per step).
   friction        (>= 2,)          packed friction law
   carcass         (N_CARCASS,)     carcass modes, tolerance and iteration limit
   cstate          (3 + n_x,)       [u, v, psi, w_0 ..], updated in place
+  predictor       (3, 3 + n_x)     carcass predictor, updated in place: rows PRED_BEST and
+                                   PRED_BEFORE (the Newton-corrected carcass of the last
+                                   step and of the one before), row PRED_INFO [steps taken
+                                   (0: none), iterations of the last step, 0 ..]; zeros
+                                   start afresh (the first step predicts cstate). Passing
+                                   it on makes a call split in two bitwise one call.
   drive           (n_steps, N_DRIVE)
   cell_g          (n_y, n_x, 2)    scratch: [G_xy dA, G_yy dA] per cell [N/m]
   cell_qy         (n_y, n_x)       scratch: tau_y dA per cell [N]
@@ -115,6 +122,9 @@ from .row_pieces import (
     sliding_coefficient,
 )
 
+PRED_BEST, PRED_BEFORE, PRED_INFO = 0, 1, 2
+"""Rows of ``predictor``; row PRED_INFO holds [steps taken, iterations of the last step]."""
+
 PARALLEL_MIN_CELLS = 20000
 """Grids with fewer bristles evaluate their rows on one thread. Higher than the rigid
 kernel's 4000: this kernel starts two parallel regions per step (the rigid one one per
@@ -145,7 +155,8 @@ def _w_at(x0, xj, w, n_x, dx, ratio):
 
 @njit(cache=True)
 def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
-                    params, friction, carcass, cstate, drive, cell_g, cell_qy, out, eout):
+                    params, friction, carcass, cstate, predictor, drive, cell_g, cell_qy, out,
+                    eout):
     n_y, n_x = ex.shape
     n_c = S_W + n_x
     fast = is_radial_return(params, friction)
@@ -156,8 +167,10 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     tol = carcass[C_TOL]
     max_iter = int(carcass[C_MAX_ITER])
     c_old = cstate.copy()           # committed carcass of the previous step
-    c_best = cstate.copy()          # its Newton-corrected estimate (predictor)
-    c_best_before = cstate.copy()   # the same one step before
+    history = predictor[PRED_INFO, 0] > 0.0     # steps before this call: carry on
+    # the Newton-corrected estimate of c_old (predictor) and the same one step before
+    c_best = predictor[PRED_BEST].copy() if history else cstate.copy()
+    c_best_before = predictor[PRED_BEFORE].copy() if history else cstate.copy()
     c = np.empty(n_c)               # accepted iterate
     c_next = np.empty(n_c)          # Newton proposal from c
     c_try = np.empty(n_c)
@@ -170,10 +183,10 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     cur_x, cur_y, cur_s = ex, ey, sliding
     nxt_x, nxt_y, nxt_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
     swapped = False
-    prev_iters = 1
+    prev_iters = int(predictor[PRED_INFO, 1]) if history else 1
     for n in range(drive.shape[0]):
         k0 = (phase + n + 1) % n_x
-        g = 1.0 if n > 0 else 0.0
+        g = 1.0 if n > 0 or history else 0.0
         for i in range(n_c):
             c[i] = c_best[i] + g * (c_best[i] - c_best_before[i])
         args = (cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
@@ -194,6 +207,10 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
         _copy(c_next if iters <= max_iter else c, c_best)
         _write_outputs(n, c, iters, tot, out, eout)
     _copy(c_old, cstate)
+    _copy(c_best, predictor[PRED_BEST])
+    _copy(c_best_before, predictor[PRED_BEFORE])
+    predictor[PRED_INFO, 0] += drive.shape[0]
+    predictor[PRED_INFO, 1] = prev_iters
     if swapped:         # the state is in the scratch buffers: into the caller's arrays
         for j in range(n_y):
             _copy(cur_x[j], ex[j])

@@ -116,10 +116,12 @@ def bristle_tangent(etx, ety, slide, stuck, q, inv_h, params, mu_slide, fast):
 
 
 def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
-                          row_half_length, params, friction, carcass, cstate, drive, cell_g,
-                          cell_qy, out, eout):
+                          row_half_length, params, friction, carcass, cstate, predictor, drive,
+                          cell_g, cell_qy, out, eout):
     """Twin of the elastic kernel, same arguments; the scratch arrays ``cell_g`` and
-    ``cell_qy`` are unused."""
+    ``cell_qy`` are unused. ``predictor`` (3, 3 + n_x) as the kernel's: rows 0 and 1 the
+    corrected carcass of the last step and of the one before, row 2 [steps taken,
+    iterations of the last step]; zeros start afresh."""
     n_y, n_x = ex.shape
     kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
     dxc, da = params[P_DX], params[P_DA]
@@ -143,7 +145,10 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
     x_next = np.append(x[1:], x[-1] + dxc)
     rows_i = np.arange(n_y)[:, None]
     entry_arm = np.where(is_entry, x[None, :] - row_half_length[:, None], 0.0)  # x_i - a_j
-    c_best = c_best_before = cstate.copy()
+    history = predictor[2, 0] > 0.0
+    c_best = predictor[0].copy() if history else cstate.copy()
+    c_best_before = predictor[1].copy() if history else cstate.copy()
+    iters = int(predictor[2, 1]) if history else 1
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
         q = qz * drive[n, D_QSCALE]
@@ -221,7 +226,7 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
                     abs(c_next[S_PSI] - c[S_PSI]) * dxc * n_x)
             return max(d, float(np.max(np.abs(c_next[S_W:] - c[S_W:])))) if use_w else d
 
-        g = 1.0 if n > 0 else 0.0      # predictor, as the kernel
+        g = 1.0 if n > 0 or history else 0.0      # predictor, as the kernel
         c = c_best + g * (c_best - c_best_before)
         ev = evaluate(c)
         tangent_ev = ev                # the first trial keeps the predictor's tangent
@@ -267,6 +272,9 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
         eout[n, E_STORED] = np.sum(0.5 * (kx * enx**2 + ky * eny**2)) * da
         eout[n, E_OUTFLOW] = outflow
         eout[n, E_CARCASS_WORK] = np.sum(tx * ddx + ty * ddy) * da
+    predictor[0], predictor[1] = c_best, c_best_before
+    predictor[2, 0] += drive.shape[0]
+    predictor[2, 1] = iters
 
 
 def newton_proposal(c, c_old, ev, tangent_ev, carcass, ratio, dxc, dt, use_w):

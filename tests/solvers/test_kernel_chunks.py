@@ -65,10 +65,7 @@ def test_chunked_kernel_calls_are_bitwise_one_call(name, thermal, monkeypatch):
     one_state, one = _run(setup, drive, 10**18, monkeypatch)
     # 7 steps per call: chunk edges fall everywhere in the ring buffer
     many_state, many = _run(setup, drive, 7 * cells, monkeypatch)
-    if setup.carcass is None:
-        assert binding.chunk_steps(setup, len(drive)) == 7
-    else:   # the elastic kernel is never split (its carcass predictor restarts per call)
-        assert binding.chunk_steps(setup, len(drive)) == len(drive)
+    assert binding.chunk_steps(setup, len(drive)) == 7
     assert one.tobytes() == many.tobytes()
     for attr in ("ex", "ey", "sliding", "carcass", "z", "tout", "eout", "row_power"):
         a, b = getattr(one_state, attr), getattr(many_state, attr)

@@ -392,8 +392,9 @@ def carcass_failures(state: BristleState) -> int:
 CHUNK_UPDATES = 2_000_000
 """Bristle updates (cells x steps) per kernel call at most: a long call is split into
 calls of this size so that a signal is honoured between them (:mod:`treadsim.interrupts`;
-a few tenths of a second per call on one core). Splitting leaves the rigid and the thermal
-kernels' results bitwise unchanged (their state is the arrays and the phase)."""
+a few tenths of a second per call on one core). Splitting leaves the results bitwise
+unchanged: the rigid and the thermal kernels' state is the arrays and the phase, and the
+elastic kernel's carcass predictor is passed on from chunk to chunk."""
 
 
 class KernelInterrupted(Interrupted):
@@ -411,12 +412,8 @@ class KernelInterrupted(Interrupted):
 
 
 def chunk_steps(setup: KernelSetup, n_steps: int) -> int:
-    """Steps per kernel call for ``n_steps`` steps of ``setup``: all of them for the
-    elastic kernel (it restarts its carcass predictor at every call, so a split would
-    change the result in the last bits), else at most :data:`CHUNK_UPDATES` bristle
-    updates per call (at least one step)."""
-    if setup.carcass is not None:
-        return max(n_steps, 1)
+    """Steps per kernel call for ``n_steps`` steps of ``setup``: at most
+    :data:`CHUNK_UPDATES` bristle updates per call (at least one step)."""
     cells = setup.grid.n_y * setup.grid.n_x
     return max(1, min(n_steps, CHUNK_UPDATES // max(cells, 1)))
 
@@ -434,28 +431,54 @@ def run_kernel(state: BristleState, setup: KernelSetup, drive: FloatArray) -> Fl
     out = np.empty((n_steps, L.N_OUT))
     chunk = chunk_steps(setup, n_steps)
     tout = None if setup.thermal is None else np.empty((n_steps, L.N_TOUT))
+    elastic = None if setup.carcass is None else _ElasticCall.start(n_steps, state.n_x)
     done = 0
     try:
         while done < n_steps:
             stop = min(n_steps, done + chunk)
             with deferred():
                 _run_chunk(state, setup, drive[done:stop], out[done:stop],
-                           None if tout is None else tout[done:stop])
+                           None if tout is None else tout[done:stop],
+                           None if elastic is None else elastic.chunk(done, stop))
                 state.phase = (state.phase + stop - done) % state.n_x
                 done = stop
     except KeyboardInterrupt as err:
         if tout is not None:
             state.tout = tout[:done]
+        if elastic is not None:
+            state.eout = elastic.eout[:done]
         raise KernelInterrupted(getattr(err, "signum", signal.SIGINT), out[:done]) from None
     if tout is not None:
         state.tout = tout
+    if elastic is not None:
+        state.eout = elastic.eout
     return out
 
 
+@dataclass(frozen=True)
+class _ElasticCall:
+    """What the elastic kernel carries from chunk to chunk of one :func:`run_kernel`
+    call: its per-step outputs ``eout`` (n_steps, N_EOUT) and its carcass predictor
+    (3, 3 + n_x), zeros at the start of the call (``treadsim_kernels.elastic``)."""
+
+    eout: FloatArray
+    predictor: FloatArray
+
+    @classmethod
+    def start(cls, n_steps: int, n_x: int) -> _ElasticCall:
+        return cls(np.empty((n_steps, L.N_EOUT)), np.zeros((3, L.S_W + n_x)))
+
+    def chunk(self, start: int, stop: int) -> tuple[FloatArray, FloatArray]:
+        """(eout rows ``start:stop``, the predictor) for the chunk of those steps."""
+        return self.eout[start:stop], self.predictor
+
+
 def _run_chunk(state: BristleState, setup: KernelSetup, drive: FloatArray, out: FloatArray,
-               tout: FloatArray | None) -> None:
+               tout: FloatArray | None,
+               elastic: tuple[FloatArray, FloatArray] | None = None) -> None:
     """One kernel call over the rows of ``drive`` (from ``state.phase``) into ``out``
-    (and ``tout``, thermal); the phase is the caller's to advance."""
+    (and ``tout``, thermal; ``elastic`` = (eout, predictor), see :class:`_ElasticCall`);
+    the phase is the caller's to advance."""
     n_steps = drive.shape[0]
     g = setup.grid
     if setup.thermal is not None:
@@ -470,10 +493,11 @@ def _run_chunk(state: BristleState, setup: KernelSetup, drive: FloatArray, out: 
                          out)
         state.row_power = row_out[-1, :, L.O_POWER].copy()
     else:
-        eout = np.empty((n_steps, L.N_EOUT))
+        eout, predictor = elastic if elastic is not None else _ElasticCall.start(
+            n_steps, g.n_x).chunk(0, n_steps)
         tk.advance_elastic(state.ex, state.ey, state.sliding, state.phase, g.x, g.y, setup.qz,
                            g.entry, g.entry_frac, g.row_half_length, setup.params,
-                           setup.friction, setup.carcass, state.carcass, drive,
+                           setup.friction, setup.carcass, state.carcass, predictor, drive,
                            np.zeros((g.n_y, g.n_x, 2)), np.zeros((g.n_y, g.n_x)), out, eout)
         state.eout = eout
 
