@@ -1,0 +1,62 @@
+"""The elastic kernel's carcass predictor is passed in and out (``predictor``), so a call
+split in two gives bitwise the result of one call; the NumPy twin likewise.
+
+The reference is one call over every step; the split calls are independent call
+patterns of the same kernel, so bitwise equality is the check (no copied numbers)."""
+
+import numpy as np
+import pytest
+from test_bristle import kernel_inputs
+from treadsim_kernels import advance_elastic
+from treadsim_kernels import layout as L
+from treadsim_kernels.elastic import PRED_INFO
+from treadsim_kernels.numpy_twin_elastic import advance_elastic_numpy
+
+
+def _carcass() -> np.ndarray:
+    car = np.zeros(L.N_CARCASS)
+    car[[L.C_KX, L.C_KY, L.C_KPSI]] = 3e4, 2e4, 2.0
+    car[[L.C_DX, L.C_DY, L.C_DPSI]] = 5.0, 8.0, 1e-3
+    car[[L.C_TENSION, L.C_FOUNDATION]] = 40.0, 2e6
+    car[L.C_TOL], car[L.C_MAX_ITER] = 1e-12, 60
+    return car
+
+
+def _run(fn, inp, splits):
+    """``fn`` over the steps of ``inp`` in calls ending at ``splits``; every array after."""
+    n_y, n_x = inp["shape"]
+    rng = np.random.default_rng(5)
+    ex, ey = rng.normal(0, 2e-4, (n_y, n_x)), rng.normal(0, 2e-4, (n_y, n_x))
+    sliding = rng.integers(0, 2, (n_y, n_x)).astype(np.uint8)
+    cstate = np.zeros(L.S_W + n_x)
+    predictor = np.zeros((3, L.S_W + n_x))
+    drive = inp["drive"]
+    n_steps = drive.shape[0]
+    out, eout = np.empty((n_steps, L.N_OUT)), np.empty((n_steps, L.N_EOUT))
+    start = 0
+    for stop in (*splits, n_steps):
+        fn(ex, ey, sliding, (3 + start) % n_x, inp["x"], inp["y"], inp["qz"], inp["entry"],
+           inp["entry_frac"], np.full(n_y, 3.7e-3), inp["params"], inp["friction"],
+           _carcass(), cstate, predictor, drive[start:stop].copy(), np.zeros((n_y, n_x, 2)),
+           np.zeros((n_y, n_x)), out[start:stop], eout[start:stop])
+        start = stop
+    return dict(out=out, eout=eout, ex=ex, ey=ey, sliding=sliding, cstate=cstate,
+                predictor=predictor)
+
+
+@pytest.mark.parametrize("law", ["coulomb", "exponential"])
+@pytest.mark.parametrize("fn", [advance_elastic, advance_elastic_numpy],
+                         ids=["kernel", "twin"])
+def test_split_call_with_the_predictor_is_bitwise_one_call(fn, law):
+    inp = kernel_inputs(law, anisotropic=False, ellipse=True)
+    one = _run(fn, inp, ())
+    split = _run(fn, inp, (1, 14, 15, 27))
+    for name, value in one.items():
+        assert value.tobytes() == split[name].tobytes(), name
+    n_steps = inp["drive"].shape[0]
+    # the record: steps taken, the last step's iterations, its committed carcass
+    assert one["predictor"][PRED_INFO, 0] == n_steps
+    assert one["predictor"][PRED_INFO, 1] == one["eout"][-1, L.E_ITER]
+    assert np.all(one["eout"][:, L.E_ITER] <= 60)        # every step converged
+    assert np.abs(one["cstate"][:L.S_W]).max() > 1e-8    # the carcass moved
+
