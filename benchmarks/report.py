@@ -5,6 +5,14 @@ from __future__ import annotations
 from .targets import CONTENDED, THERMAL_TARGET
 
 
+def _steady_note(k: dict) -> str:
+    """The steady case of an elastic entry (``benchmarks.elastic_bench``), or ''."""
+    if "steady_over_rigid_cost" not in k:
+        return ""
+    return (f"; steady {k['steady_over_rigid_cost']:.2f}x, "
+            f"{k['steady_carcass_iterations_per_step']:.2f} iterations per step")
+
+
 def _m(x: float | None) -> str:
     return "-" if x is None else f"{x / 1e6:8.1f}"
 
@@ -43,8 +51,8 @@ def kernel_table(kernels: list[dict], targets: list[dict]) -> str:
             lines.append(f"{k['kernel']} {k['nx']}x{k['ny']} {k['threads']}t: "
                          f"{k['elastic_over_rigid_cost']:.2f}x the rigid kernel's time "
                          f"(rigid {k['rigid_updates_per_s'] / 1e6:.1f} M/s in the same run, "
-                         f"{k['carcass_iterations_per_step']:.2f} carcass iterations per step;"
-                         " issue 5 aims at <= 2x)")
+                         f"{k['carcass_iterations_per_step']:.2f} carcass iterations per step"
+                         f"{_steady_note(k)}; issue 14 aims at <= 2x)")
     if any(k["cpu_share"] < CONTENDED for k in kernels):
         lines.append(f"! cpu share < {CONTENDED}: the measurement shared its cores with other "
                      "processes (at 2 threads ~0.5 = one core was busy elsewhere), or the "
