@@ -425,7 +425,7 @@ def run_kernel(state: BristleState, setup: KernelSetup, drive: FloatArray) -> Fl
 
     Long calls are split (:func:`chunk_steps`); a signal between chunks raises
     :class:`KernelInterrupted` with the totals of the completed steps (the state, its
-    phase and ``state.tout`` are theirs)."""
+    phase, ``state.tout`` and ``state.eout`` are theirs)."""
     n_steps = drive.shape[0]
     drive = np.ascontiguousarray(drive)
     out = np.empty((n_steps, L.N_OUT))
