@@ -106,3 +106,38 @@ def test_interrupt_between_chunks_keeps_the_completed_steps(monkeypatch):
     assert stop.value.n_done == 12
     assert stop.value.out.tobytes() == full[:12].tobytes()
     assert state.phase == 12 % setup.grid.n_x
+
+
+def test_interrupted_elastic_call_keeps_the_steps_and_carcass_outputs(monkeypatch):
+    """The elastic kernel is chunked too: a signal during the third chunk keeps three
+    chunks; their totals and carcass outputs (``state.eout``) are those of an
+    uninterrupted run, bitwise (the predictor is carried from chunk to chunk)."""
+    import signal
+
+    from treadsim import interrupts
+
+    setup = _setup("lat100_compound_A_elastic.toml")
+    cells = setup.grid.n_x * setup.grid.n_y
+    drive = _drive(setup, 40)
+    monkeypatch.setattr(binding, "CHUNK_UPDATES", 10**18)
+    full_state = BristleState(setup.grid.n_y, setup.grid.n_x)
+    full = run_kernel(full_state, setup, drive)
+    monkeypatch.setattr(binding, "CHUNK_UPDATES", 4 * cells)
+    real = binding._run_chunk
+    calls = []
+
+    def chunk(*args):
+        calls.append(1)
+        if len(calls) == 3:
+            signal.raise_signal(signal.SIGINT)       # arrives inside the kernel call
+        real(*args)
+
+    monkeypatch.setattr(binding, "_run_chunk", chunk)
+    state = BristleState(setup.grid.n_y, setup.grid.n_x)
+    with interrupts.handling(), pytest.raises(binding.KernelInterrupted) as stop:
+        run_kernel(state, setup, drive)
+    assert stop.value.signum == signal.SIGINT
+    assert stop.value.n_done == 12
+    assert stop.value.out.tobytes() == full[:12].tobytes()
+    assert state.eout.tobytes() == full_state.eout[:12].tobytes()
+    assert state.phase == 12 % setup.grid.n_x
