@@ -431,7 +431,9 @@ def run_kernel(state: BristleState, setup: KernelSetup, drive: FloatArray) -> Fl
     out = np.empty((n_steps, L.N_OUT))
     chunk = chunk_steps(setup, n_steps)
     tout = None if setup.thermal is None else np.empty((n_steps, L.N_TOUT))
-    elastic = None if setup.carcass is None else _ElasticCall.start(n_steps, state.n_x)
+    # the elastic kernel's per-step outputs and its carcass predictor, carried over chunks
+    eout = None if setup.carcass is None else np.empty((n_steps, L.N_EOUT))
+    predictor = None if setup.carcass is None else np.zeros((3, L.S_W + state.n_x))
     done = 0
     try:
         while done < n_steps:
@@ -439,46 +441,29 @@ def run_kernel(state: BristleState, setup: KernelSetup, drive: FloatArray) -> Fl
             with deferred():
                 _run_chunk(state, setup, drive[done:stop], out[done:stop],
                            None if tout is None else tout[done:stop],
-                           None if elastic is None else elastic.chunk(done, stop))
+                           None if eout is None else (eout[done:stop], predictor))
                 state.phase = (state.phase + stop - done) % state.n_x
                 done = stop
     except KeyboardInterrupt as err:
         if tout is not None:
             state.tout = tout[:done]
-        if elastic is not None:
-            state.eout = elastic.eout[:done]
+        if eout is not None:
+            state.eout = eout[:done]
         raise KernelInterrupted(getattr(err, "signum", signal.SIGINT), out[:done]) from None
     if tout is not None:
         state.tout = tout
-    if elastic is not None:
-        state.eout = elastic.eout
+    if eout is not None:
+        state.eout = eout
     return out
-
-
-@dataclass(frozen=True)
-class _ElasticCall:
-    """What the elastic kernel carries from chunk to chunk of one :func:`run_kernel`
-    call: its per-step outputs ``eout`` (n_steps, N_EOUT) and its carcass predictor
-    (3, 3 + n_x), zeros at the start of the call (``treadsim_kernels.elastic``)."""
-
-    eout: FloatArray
-    predictor: FloatArray
-
-    @classmethod
-    def start(cls, n_steps: int, n_x: int) -> _ElasticCall:
-        return cls(np.empty((n_steps, L.N_EOUT)), np.zeros((3, L.S_W + n_x)))
-
-    def chunk(self, start: int, stop: int) -> tuple[FloatArray, FloatArray]:
-        """(eout rows ``start:stop``, the predictor) for the chunk of those steps."""
-        return self.eout[start:stop], self.predictor
 
 
 def _run_chunk(state: BristleState, setup: KernelSetup, drive: FloatArray, out: FloatArray,
                tout: FloatArray | None,
                elastic: tuple[FloatArray, FloatArray] | None = None) -> None:
     """One kernel call over the rows of ``drive`` (from ``state.phase``) into ``out``
-    (and ``tout``, thermal; ``elastic`` = (eout, predictor), see :class:`_ElasticCall`);
-    the phase is the caller's to advance."""
+    (and ``tout``, thermal; ``elastic`` = (its rows of ``eout``, the carcass predictor
+    (3, 3 + n_x) of ``treadsim_kernels.elastic``, zeros at the start of a call); the phase
+    is the caller's to advance."""
     n_steps = drive.shape[0]
     g = setup.grid
     if setup.thermal is not None:
@@ -493,8 +478,8 @@ def _run_chunk(state: BristleState, setup: KernelSetup, drive: FloatArray, out: 
                          out)
         state.row_power = row_out[-1, :, L.O_POWER].copy()
     else:
-        eout, predictor = elastic if elastic is not None else _ElasticCall.start(
-            n_steps, g.n_x).chunk(0, n_steps)
+        assert elastic is not None
+        eout, predictor = elastic
         tk.advance_elastic(state.ex, state.ey, state.sliding, state.phase, g.x, g.y, setup.qz,
                            g.entry, g.entry_frac, g.row_half_length, setup.params,
                            setup.friction, setup.carcass, state.carcass, predictor, drive,
