@@ -65,10 +65,7 @@ def test_chunked_kernel_calls_are_bitwise_one_call(name, thermal, monkeypatch):
     one_state, one = _run(setup, drive, 10**18, monkeypatch)
     # 7 steps per call: chunk edges fall everywhere in the ring buffer
     many_state, many = _run(setup, drive, 7 * cells, monkeypatch)
-    if setup.carcass is None:
-        assert binding.chunk_steps(setup, len(drive)) == 7
-    else:   # the elastic kernel is never split (its carcass predictor restarts per call)
-        assert binding.chunk_steps(setup, len(drive)) == len(drive)
+    assert binding.chunk_steps(setup, len(drive)) == 7
     assert one.tobytes() == many.tobytes()
     for attr in ("ex", "ey", "sliding", "carcass", "z", "tout", "eout", "row_power"):
         a, b = getattr(one_state, attr), getattr(many_state, attr)
@@ -108,4 +105,39 @@ def test_interrupt_between_chunks_keeps_the_completed_steps(monkeypatch):
     assert stop.value.signum == signal.SIGTERM
     assert stop.value.n_done == 12
     assert stop.value.out.tobytes() == full[:12].tobytes()
+    assert state.phase == 12 % setup.grid.n_x
+
+
+def test_interrupted_elastic_call_keeps_the_steps_and_carcass_outputs(monkeypatch):
+    """The elastic kernel is chunked too: a signal during the third chunk keeps three
+    chunks; their totals and carcass outputs (``state.eout``) are those of an
+    uninterrupted run, bitwise (the predictor is carried from chunk to chunk)."""
+    import signal
+
+    from treadsim import interrupts
+
+    setup = _setup("lat100_compound_A_elastic.toml")
+    cells = setup.grid.n_x * setup.grid.n_y
+    drive = _drive(setup, 40)
+    monkeypatch.setattr(binding, "CHUNK_UPDATES", 10**18)
+    full_state = BristleState(setup.grid.n_y, setup.grid.n_x)
+    full = run_kernel(full_state, setup, drive)
+    monkeypatch.setattr(binding, "CHUNK_UPDATES", 4 * cells)
+    real = binding._run_chunk
+    calls = []
+
+    def chunk(*args):
+        calls.append(1)
+        if len(calls) == 3:
+            signal.raise_signal(signal.SIGINT)       # arrives inside the kernel call
+        real(*args)
+
+    monkeypatch.setattr(binding, "_run_chunk", chunk)
+    state = BristleState(setup.grid.n_y, setup.grid.n_x)
+    with interrupts.handling(), pytest.raises(binding.KernelInterrupted) as stop:
+        run_kernel(state, setup, drive)
+    assert stop.value.signum == signal.SIGINT
+    assert stop.value.n_done == 12
+    assert stop.value.out.tobytes() == full[:12].tobytes()
+    assert state.eout.tobytes() == full_state.eout[:12].tobytes()
     assert state.phase == 12 % setup.grid.n_x
