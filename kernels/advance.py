@@ -34,6 +34,7 @@ from .layout import (
     D_DT,
     D_QSCALE,
     D_SPIN,
+    F_EXPONENTIAL,
     P_CX,
     P_CY,
     P_DA,
@@ -53,6 +54,7 @@ from .row_pieces import (
     store_row,
     sum_rows,
 )
+from .sliding_lockstep import gather_sliding, lockstep_scratch, scatter_sliding, solve_gathered
 
 
 @njit(cache=True, parallel=True)
@@ -244,13 +246,17 @@ def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j
        stuck stress ``e* = K e_t - C V_s``; a bristle within its bound sticks and is
        summed, one beyond it is marked :data:`SOLVE`;
     2. the marked bristles only: the sliding speed (:func:`contact.sliding_speed`) and the
-       update of :func:`contact.update_bristle`.
+       update of :func:`contact.update_bristle`; for the exponential law the marked
+       bristles of both runs are gathered and solved together
+       (:mod:`treadsim_kernels.sliding_lockstep`, vectorised Halley passes).
 
     The sums may be reassociated (results differ from :func:`_advance_row` by rounding)."""
     n_x = ex.shape[1]
     k, c, dxc, da = params[P_KY], params[P_CY], params[P_DX], params[P_DA]
     mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
     ex_j, ey_j, sl_j, q_j = ex[j], ey[j], sliding[j], qz[j]
+    lockstep = int(friction[0]) == F_EXPONENTIAL
+    scratch = lockstep_scratch(n_x if lockstep else 0)
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
         qscale = drive[n, D_QSCALE]
@@ -258,6 +264,7 @@ def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j
         k0 = (phase + n + 1) % n_x
         d_slide = k * dt + c
         fx = fy = mz = stick = loaded = power = 0.0
+        count = 0
         for seg in range(2):
             lo, hi, off = ring_run(seg, k0, n_x, entry_j)
             if hi <= lo:
@@ -273,6 +280,10 @@ def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j
             mz += smz
             stick += sst
             loaded += sld
+            if lockstep:
+                count = gather_sliding(count, scratch, SOLVE, exs, eys, sls, qs, xs, lo + off,
+                                       lo, qscale, vsx, c_y, spin, 0.5 * dxc, dt, k, c)
+                continue
             for t in range(qs.shape[0]):
                 if sls[t] != SOLVE:
                     continue
@@ -294,6 +305,14 @@ def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j
                 fy += ty
                 mz += xs[t] * ty
                 power += m * v
+        if lockstep:                    # the sliding bristles of both runs together
+            solve_gathered(count, scratch, d_slide, friction)
+            sfx, sfy, smz, spw = scatter_sliding(count, scratch, ex_j, ey_j, sl_j, x,
+                                                 d_slide, dt, friction)
+            fx += sfx
+            fy += sfy
+            mz += smz
+            power += spw
         mz -= yj * fx
         clear_front(j, entry_j, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
         if entry_j >= 0:                # the entering bristle: general update, part step

@@ -1,0 +1,235 @@
+"""Sliding speeds of many bristles of the exponential law at once, in lockstep (Numba).
+
+The isotropic exponential law's sliding speed solves ``g(v) = D v + mu(v) q_z - |e*| = 0``
+with ``mu = mu_k + (mu_s - mu_k) exp(-(v/v_c)^n)`` by the safeguarded Halley iteration of
+:func:`treadsim_kernels.contact._isotropic_exponential` (equations there and in
+``docs/physics.md``, "Contact law per bristle"). Solved one bristle at a time the
+iteration is a chain of branches around a libm ``exp`` call and does not vectorise.
+
+Here the row's sliding bristles are gathered into 1-D arrays and iterated together:
+
+* one *pass* applies one iteration to every bristle still active, branch-free
+  (:func:`halley_step` computes every candidate and selects), with the ``exp`` of
+  :mod:`treadsim_kernels.fast_exp`, so the loop compiles to vector instructions;
+* a bristle leaves the set when it meets the stopping test of the scalar solve (g = 0,
+  an accepted last Halley step, or a bracket narrower than ``REL_TOL |e*| / D``);
+* passes repeat while at least a quarter of the bristles is still active, then the rest
+  continue one by one with the same step (:data:`contact.MAX_ITER` iterations in all).
+
+Every bristle therefore takes exactly the iterations of the scalar solve: the results
+differ from it only through ``fast_exp`` (<= 1 ulp from ``math.exp`` over the range used)
+and do not depend on how many bristles are solved together or when the passes stop.
+Compiled without fastmath flags (the arithmetic and its order are the scalar solve's).
+Bristles of a falling law past the well-posedness bound (``contact._single_root``
+false) are marked for the general solve of the caller.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .contact import CURVATURE_ACCEPT, HALLEY_ACCEPT, MAX_ITER, REL_TOL, sliding_speed
+from .fast_exp import fast_exp
+
+__all__ = ["ACTIVE", "CONVERGED", "GENERAL", "gather_sliding", "halley_step",
+           "lockstep_scratch", "scatter_sliding", "solve_exponential", "solve_gathered",
+           "steepest_fall"]
+
+CONVERGED, ACTIVE, GENERAL = 0, 1, 2
+"""States of a gathered bristle: solved; still iterating; left to the general solve."""
+
+LOCKSTEP_SHARE = 4
+"""Passes in lockstep continue while at least 1/LOCKSTEP_SHARE of the bristles is active."""
+
+
+@njit(cache=True, inline="always")
+def steepest_fall(mu_s, mu_k, v_c, n):
+    """max(-dmu/dv) [s/m] of the exponential law for n > 1 (as ``contact._single_root``):
+    ``(mu_s - mu_k) (n/v_c) s^((n-1)/n) exp(-s)`` with ``s = (n-1)/n``; 0 for n <= 1
+    (mu convex, one root for any damping)."""
+    if n <= 1.0:
+        return 0.0
+    s = (n - 1.0) / n
+    return (mu_s - mu_k) * n / v_c * math.exp(s * math.log(s) - s)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def halley_step(v, lo, hi, e, span, muk_q, d, tol, accept, inv_vc, n):
+    """One iteration of ``contact._isotropic_exponential`` from iterate v in the bracket
+    (lo, hi) [m/s], branch-free. ``e`` = |e*| [Pa], ``span`` = (mu_s - mu_k) q_z [Pa],
+    ``muk_q`` = mu_k q_z [Pa], ``d`` = K dt + C [N s/m^3], ``tol`` and ``accept`` the
+    bracket and step thresholds [m/s], ``inv_vc`` = 1/v_c [s/m].
+
+    Returns ``(v, lo, hi, done)``: the next iterate (or the final one when done) and the
+    bracket after this iteration."""
+    r = v * inv_vc
+    if n == 1.0:
+        rn = r
+        t = inv_vc
+        t2 = inv_vc * inv_vc
+    elif n == 2.0:
+        rn = r * r
+        t = 2.0 * r * inv_vc
+        t2 = 2.0 * (2.0 * rn - 1.0) * inv_vc * inv_vc
+    else:
+        rn = fast_exp(n * math.log(r))
+        t = n * rn / v
+        t2 = t * (n * rn - n + 1.0) / v
+    m = span * fast_exp(-rn)
+    g = d * v + muk_q + m - e
+    root = g == 0.0
+    above = g > 0.0
+    hi = v if above else hi
+    lo = lo if above else v
+    g1 = d - m * t
+    gg2 = g * m * t2
+    g1sq = g1 * g1
+    halley = g1 > 0.0 and abs(gg2) < g1sq
+    v_h = v - g * g1 / (g1sq - 0.5 * gg2)
+    last = halley and abs(v_h - v) <= accept and abs(gg2) <= CURVATURE_ACCEPT * g1sq
+    v_last = min(max(v_h, lo), hi)
+    v_new = v_h if halley else (v - g / g1 if g1 > 0.0 else 0.5 * (lo + hi))
+    v_new = v_new if lo < v_new < hi else 0.5 * (lo + hi)
+    narrow = hi - lo <= tol
+    done = root or last or narrow
+    v_next = v_last if (last and not root) else (v if done else v_new)
+    return v_next, lo, hi, done
+
+
+@njit(cache=True, error_model="numpy")
+def solve_exponential(count, e, q, v, lo, hi, state, d, mu_s, mu_k, v_c, n):
+    """Sliding speeds v [m/s] of the ``count`` gathered bristles with |e*| = ``e[:count]``
+    [Pa] and pressure ``q[:count]`` [Pa], damping-plus-stiffness ``d`` = K dt + C.
+
+    ``lo``, ``hi`` (float64) and ``state`` (uint8, :data:`CONVERGED` / :data:`GENERAL`
+    on return) are scratch of length >= count; ``v[:count]`` is overwritten. A bristle
+    marked GENERAL (ill-posed, see the module doc) has no v here."""
+    inv_vc = 1.0 / v_c
+    fall = steepest_fall(mu_s, mu_k, v_c, n)
+    for t in range(count):          # the start of the scalar solve
+        qt = q[t]
+        span = (mu_s - mu_k) * qt
+        h = e[t] / d
+        excess = e[t] - mu_s * qt
+        slope0 = d - span * inv_vc if n == 1.0 else d
+        v0 = excess / slope0 if slope0 > 0.0 else excess / d
+        v[t] = min(max(v0, 0.5 * h * 1e-12), h)
+        lo[t] = 0.0
+        hi[t] = h
+        state[t] = ACTIVE if (n <= 1.0 or d > qt * fall) else GENERAL
+    done_passes = 0
+    for _ in range(MAX_ITER):
+        active = 0
+        for t in range(count):
+            st = state[t]
+            qt = q[t]
+            h = e[t] / d
+            vt, lot, hit, fin = halley_step(v[t], lo[t], hi[t], e[t], (mu_s - mu_k) * qt,
+                                            mu_k * qt, d, REL_TOL * h, HALLEY_ACCEPT * h,
+                                            inv_vc, n)
+            go = st == ACTIVE
+            v[t] = vt if go else v[t]
+            lo[t] = lot if go else lo[t]
+            hi[t] = hit if go else hi[t]
+            still = go and not fin
+            state[t] = ACTIVE if still else (CONVERGED if go else st)
+            active += 1 if still else 0
+        done_passes += 1
+        if active * LOCKSTEP_SHARE < count:
+            break
+    for t in range(count):          # the few slow ones, one by one, same iteration
+        if state[t] != ACTIVE:
+            continue
+        qt = q[t]
+        h = e[t] / d
+        vt, lot, hit = v[t], lo[t], hi[t]
+        for _ in range(done_passes, MAX_ITER):
+            vt, lot, hit, fin = halley_step(vt, lot, hit, e[t], (mu_s - mu_k) * qt,
+                                            mu_k * qt, d, REL_TOL * h, HALLEY_ACCEPT * h,
+                                            inv_vc, n)
+            if fin:
+                break
+        v[t] = vt
+        state[t] = CONVERGED
+
+
+W_ETX, W_ETY, W_ESX, W_ESY, W_E, W_Q, W_V, W_LO, W_HI, N_WORK = range(10)
+"""Rows of the float scratch of :func:`lockstep_scratch`: trial deflection [m], stuck
+stress [Pa], |e*| [Pa], pressure [Pa], sliding speed and its bracket [m/s]."""
+
+
+@njit(cache=True, inline="always")
+def lockstep_scratch(n_x):
+    """Scratch of one row of n_x cells: ``(work (N_WORK, n_x) float64, where (2, n_x)
+    int64 (storage index, cell index), state (n_x,) uint8)``."""
+    return (np.empty((N_WORK, n_x)), np.empty((2, n_x), dtype=np.int64),
+            np.empty(n_x, dtype=np.uint8))
+
+
+@njit(cache=True, inline="always")
+def gather_sliding(count, scratch, marked, exs, eys, sls, qs, xs, s0, i0, qscale, vsx, c_y,
+                   spin, half_dx, dt, k, c):
+    """Append the bristles of one contiguous run of cells marked ``marked`` in ``sls``
+    (1-D views from 0; storage index ``s0 + t``, cell ``i0 + t``) to ``scratch`` from
+    position ``count``, with their trial deflection e_t = e_old - V_s dt, stuck stress
+    e* = K e_t - C V_s and |e*|. Returns the new count."""
+    work, where, _ = scratch
+    for t in range(qs.shape[0]):
+        if sls[t] != marked:
+            continue
+        q = qs[t] * qscale
+        vsy = c_y - spin * (xs[t] + half_dx)
+        etx = exs[t] - vsx * dt
+        ety = eys[t] - vsy * dt
+        esx = k * etx - c * vsx
+        esy = k * ety - c * vsy
+        work[W_ETX, count] = etx
+        work[W_ETY, count] = ety
+        work[W_ESX, count] = esx
+        work[W_ESY, count] = esy
+        work[W_E, count] = math.sqrt(esx * esx + esy * esy)
+        work[W_Q, count] = q
+        where[0, count] = s0 + t
+        where[1, count] = i0 + t
+        count += 1
+    return count
+
+
+@njit(cache=True, inline="always")
+def solve_gathered(count, scratch, d, friction):
+    """:func:`solve_exponential` on the gathered bristles (exponential law ``friction``,
+    packed as in :mod:`treadsim_kernels.layout`)."""
+    work, _, state = scratch
+    solve_exponential(count, work[W_E], work[W_Q], work[W_V], work[W_LO], work[W_HI], state,
+                      d, friction[1], friction[2], friction[3], friction[4])
+
+
+@njit(cache=True, inline="always")
+def scatter_sliding(count, scratch, ex_j, ey_j, sl_j, x, d, dt, friction):
+    """Write the gathered bristles' update (``contact.update_bristle`` sliding branch) to
+    the row's state ``ex_j``, ``ey_j``, ``sl_j`` (1-D, storage order; marked sliding)
+    and return their sums ``(F_x, F_y, sum x tau_y, power)`` per unit area, for cell
+    centres ``x`` [m]; GENERAL bristles are solved here by ``contact.sliding_speed``."""
+    work, where, state = scratch
+    fx = fy = mz = power = 0.0
+    for u in range(count):
+        esx, esy, q = work[W_ESX, u], work[W_ESY, u], work[W_Q, u]
+        if state[u] == GENERAL:
+            v, mu = sliding_speed(esx, esy, d, d, q, friction)
+        else:
+            v = work[W_V, u]
+            mu = (work[W_E, u] - d * v) / q
+        m = mu * q
+        f = 1.0 / (d * v + m)
+        s = where[0, u]
+        ex_j[s] = work[W_ETX, u] - v * dt * esx * f
+        ey_j[s] = work[W_ETY, u] - v * dt * esy * f
+        sl_j[s] = 1
+        tx = m * esx * f
+        ty = m * esy * f
+        fx += tx
+        fy += ty
+        mz += x[where[1, u]] * ty
+        power += m * v
+    return fx, fy, mz, power
