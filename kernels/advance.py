@@ -54,7 +54,12 @@ from .row_pieces import (
     store_row,
     sum_rows,
 )
-from .sliding_lockstep import gather_sliding, lockstep_scratch, scatter_sliding, solve_gathered
+from .sliding_lockstep import (
+    gather_sliding,
+    lockstep_scratch,
+    scatter_sliding,
+    solve_gathered,
+)
 
 
 @njit(cache=True, parallel=True)
@@ -308,7 +313,7 @@ def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j
         if lockstep:                    # the sliding bristles of both runs together
             solve_gathered(count, scratch, d_slide, friction)
             sfx, sfy, smz, spw = scatter_sliding(count, scratch, ex_j, ey_j, sl_j, x,
-                                                 d_slide, dt, friction)
+                                                 d_slide, dt)
             fx += sfx
             fy += sfy
             mz += smz

@@ -33,8 +33,8 @@ from .contact import CURVATURE_ACCEPT, HALLEY_ACCEPT, MAX_ITER, REL_TOL, sliding
 from .fast_exp import fast_exp
 
 __all__ = ["ACTIVE", "CONVERGED", "GENERAL", "gather_sliding", "halley_step",
-           "lockstep_scratch", "scatter_sliding", "solve_exponential", "solve_gathered",
-           "steepest_fall"]
+           "lockstep_scratch", "scatter_sliding", "solve_exponential",
+           "solve_gathered", "steepest_fall"]
 
 CONVERGED, ACTIVE, GENERAL = 0, 1, 2
 """States of a gathered bristle: solved; still iterating; left to the general solve."""
@@ -57,9 +57,11 @@ def steepest_fall(mu_s, mu_k, v_c, n):
 @njit(cache=True, inline="always", error_model="numpy")
 def halley_step(v, lo, hi, e, span, muk_q, d, tol, accept, inv_vc, n):
     """One iteration of ``contact._isotropic_exponential`` from iterate v in the bracket
-    (lo, hi) [m/s], branch-free. ``e`` = |e*| [Pa], ``span`` = (mu_s - mu_k) q_z [Pa],
-    ``muk_q`` = mu_k q_z [Pa], ``d`` = K dt + C [N s/m^3], ``tol`` and ``accept`` the
-    bracket and step thresholds [m/s], ``inv_vc`` = 1/v_c [s/m].
+    (lo, hi) [m/s], branch-free (the Halley and the Newton step from one division, so
+    they may differ from the scalar solve's in the last bit). ``e`` = |e*| [Pa],
+    ``span`` = (mu_s - mu_k) q_z [Pa], ``muk_q`` = mu_k q_z [Pa], ``d`` = K dt + C
+    [N s/m^3], ``tol`` and ``accept`` the bracket and step thresholds [m/s], ``inv_vc`` =
+    1/v_c [s/m].
 
     Returns ``(v, lo, hi, done)``: the next iterate (or the final one when done) and the
     bracket after this iteration."""
@@ -85,11 +87,13 @@ def halley_step(v, lo, hi, e, span, muk_q, d, tol, accept, inv_vc, n):
     g1 = d - m * t
     gg2 = g * m * t2
     g1sq = g1 * g1
+    den = g1sq - 0.5 * gg2
+    inv = 1.0 / (g1 * den)          # one division for both candidate steps
     halley = g1 > 0.0 and abs(gg2) < g1sq
-    v_h = v - g * g1 / (g1sq - 0.5 * gg2)
+    v_h = v - g * g1 * g1 * inv     # g g' / (g'^2 - g g''/2)
     last = halley and abs(v_h - v) <= accept and abs(gg2) <= CURVATURE_ACCEPT * g1sq
     v_last = min(max(v_h, lo), hi)
-    v_new = v_h if halley else (v - g / g1 if g1 > 0.0 else 0.5 * (lo + hi))
+    v_new = v_h if halley else (v - g * den * inv if g1 > 0.0 else 0.5 * (lo + hi))
     v_new = v_new if lo < v_new < hi else 0.5 * (lo + hi)
     narrow = hi - lo <= tol
     done = root or last or narrow
@@ -97,14 +101,15 @@ def halley_step(v, lo, hi, e, span, muk_q, d, tol, accept, inv_vc, n):
     return v_next, lo, hi, done
 
 
-@njit(cache=True, error_model="numpy")
-def solve_exponential(count, e, q, v, lo, hi, state, d, mu_s, mu_k, v_c, n):
+@njit(cache=True, error_model="numpy", fastmath=False)
+def solve_exponential(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, v_c, n):
     """Sliding speeds v [m/s] of the ``count`` gathered bristles with |e*| = ``e[:count]``
     [Pa] and pressure ``q[:count]`` [Pa], damping-plus-stiffness ``d`` = K dt + C.
 
-    ``lo``, ``hi`` (float64) and ``state`` (uint8, :data:`CONVERGED` / :data:`GENERAL`
-    on return) are scratch of length >= count; ``v[:count]`` is overwritten. A bristle
-    marked GENERAL (ill-posed, see the module doc) has no v here."""
+    ``lo``, ``hi``, ``h0`` (float64) and ``state`` (uint8, :data:`CONVERGED` /
+    :data:`GENERAL` on return) are scratch of length >= count; ``v[:count]`` is
+    overwritten. A bristle marked GENERAL (ill-posed, see the module doc) has no v here.
+    ``fastmath=False`` explicitly: without it the kernel's flags would be inherited."""
     inv_vc = 1.0 / v_c
     fall = steepest_fall(mu_s, mu_k, v_c, n)
     for t in range(count):          # the start of the scalar solve
@@ -117,14 +122,41 @@ def solve_exponential(count, e, q, v, lo, hi, state, d, mu_s, mu_k, v_c, n):
         v[t] = min(max(v0, 0.5 * h * 1e-12), h)
         lo[t] = 0.0
         hi[t] = h
+        h0[t] = h
         state[t] = ACTIVE if (n <= 1.0 or d > qt * fall) else GENERAL
+    if n == 1.0:                    # the exponent a constant in each loop (vectorises)
+        done_passes = _passes(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, 1.0)
+    elif n == 2.0:
+        done_passes = _passes(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, 2.0)
+    else:
+        done_passes = _passes(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, n)
+    for t in range(count):          # the few slow ones, one by one, same iteration
+        if state[t] != ACTIVE:
+            continue
+        qt = q[t]
+        h = h0[t]
+        vt, lot, hit = v[t], lo[t], hi[t]
+        for _ in range(done_passes, MAX_ITER):
+            vt, lot, hit, fin = halley_step(vt, lot, hit, e[t], (mu_s - mu_k) * qt,
+                                            mu_k * qt, d, REL_TOL * h, HALLEY_ACCEPT * h,
+                                            inv_vc, n)
+            if fin:
+                break
+        v[t] = vt
+        state[t] = CONVERGED
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _passes(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, n):
+    """Lockstep passes of :func:`solve_exponential` while at least 1/LOCKSTEP_SHARE of the
+    bristles is active (at most MAX_ITER). Returns the number of passes made."""
     done_passes = 0
     for _ in range(MAX_ITER):
         active = 0
         for t in range(count):
             st = state[t]
             qt = q[t]
-            h = e[t] / d
+            h = h0[t]
             vt, lot, hit, fin = halley_step(v[t], lo[t], hi[t], e[t], (mu_s - mu_k) * qt,
                                             mu_k * qt, d, REL_TOL * h, HALLEY_ACCEPT * h,
                                             inv_vc, n)
@@ -138,25 +170,13 @@ def solve_exponential(count, e, q, v, lo, hi, state, d, mu_s, mu_k, v_c, n):
         done_passes += 1
         if active * LOCKSTEP_SHARE < count:
             break
-    for t in range(count):          # the few slow ones, one by one, same iteration
-        if state[t] != ACTIVE:
-            continue
-        qt = q[t]
-        h = e[t] / d
-        vt, lot, hit = v[t], lo[t], hi[t]
-        for _ in range(done_passes, MAX_ITER):
-            vt, lot, hit, fin = halley_step(vt, lot, hit, e[t], (mu_s - mu_k) * qt,
-                                            mu_k * qt, d, REL_TOL * h, HALLEY_ACCEPT * h,
-                                            inv_vc, n)
-            if fin:
-                break
-        v[t] = vt
-        state[t] = CONVERGED
+    return done_passes
 
 
-W_ETX, W_ETY, W_ESX, W_ESY, W_E, W_Q, W_V, W_LO, W_HI, N_WORK = range(10)
+W_ETX, W_ETY, W_ESX, W_ESY, W_E, W_Q, W_V, W_MU, W_LO, W_HI, W_H0, N_WORK = range(12)
 """Rows of the float scratch of :func:`lockstep_scratch`: trial deflection [m], stuck
-stress [Pa], |e*| [Pa], pressure [Pa], sliding speed and its bracket [m/s]."""
+stress [Pa], |e*| [Pa], pressure [Pa], sliding speed [m/s], mu [-], the speed's bracket
+and |e*| / D [m/s]."""
 
 
 @njit(cache=True, inline="always")
@@ -172,8 +192,9 @@ def gather_sliding(count, scratch, marked, exs, eys, sls, qs, xs, s0, i0, qscale
                    spin, half_dx, dt, k, c):
     """Append the bristles of one contiguous run of cells marked ``marked`` in ``sls``
     (1-D views from 0; storage index ``s0 + t``, cell ``i0 + t``) to ``scratch`` from
-    position ``count``, with their trial deflection e_t = e_old - V_s dt, stuck stress
-    e* = K e_t - C V_s and |e*|. Returns the new count."""
+    position ``count``, with their trial deflection e_t = e_old - V_s dt [m], stuck
+    stress e* = K e_t - C V_s [Pa], |e*| and pressure q [Pa]. Returns the new count.
+    (A branch per cell: along a row the sliding cells are few runs, well predicted.)"""
     work, where, _ = scratch
     for t in range(qs.shape[0]):
         if sls[t] != marked:
@@ -199,27 +220,32 @@ def gather_sliding(count, scratch, marked, exs, eys, sls, qs, xs, s0, i0, qscale
 @njit(cache=True, inline="always")
 def solve_gathered(count, scratch, d, friction):
     """:func:`solve_exponential` on the gathered bristles (exponential law ``friction``,
-    packed as in :mod:`treadsim_kernels.layout`)."""
+    packed as in :mod:`treadsim_kernels.layout`); the GENERAL ones by
+    ``contact.sliding_speed``. Leaves v in ``W_V`` and mu in ``W_MU``."""
     work, _, state = scratch
-    solve_exponential(count, work[W_E], work[W_Q], work[W_V], work[W_LO], work[W_HI], state,
-                      d, friction[1], friction[2], friction[3], friction[4])
+    solve_exponential(count, work[W_E], work[W_Q], work[W_V], work[W_LO], work[W_HI],
+                      work[W_H0], state, d, friction[1], friction[2], friction[3],
+                      friction[4])
+    for u in range(count):
+        if state[u] == GENERAL:
+            v, mu = sliding_speed(work[W_ESX, u], work[W_ESY, u], d, d, work[W_Q, u],
+                                  friction)
+            work[W_V, u] = v
+            work[W_MU, u] = mu
 
 
 @njit(cache=True, inline="always")
-def scatter_sliding(count, scratch, ex_j, ey_j, sl_j, x, d, dt, friction):
+def scatter_sliding(count, scratch, ex_j, ey_j, sl_j, x, d, dt):
     """Write the gathered bristles' update (``contact.update_bristle`` sliding branch) to
     the row's state ``ex_j``, ``ey_j``, ``sl_j`` (1-D, storage order; marked sliding)
     and return their sums ``(F_x, F_y, sum x tau_y, power)`` per unit area, for cell
-    centres ``x`` [m]; GENERAL bristles are solved here by ``contact.sliding_speed``."""
+    centres ``x`` [m]. mu is ``(|e*| - D v) / q`` (the force balance of the lockstep
+    solve) except for the GENERAL bristles (mu of ``sliding_speed``)."""
     work, where, state = scratch
     fx = fy = mz = power = 0.0
     for u in range(count):
-        esx, esy, q = work[W_ESX, u], work[W_ESY, u], work[W_Q, u]
-        if state[u] == GENERAL:
-            v, mu = sliding_speed(esx, esy, d, d, q, friction)
-        else:
-            v = work[W_V, u]
-            mu = (work[W_E, u] - d * v) / q
+        esx, esy, q, v = work[W_ESX, u], work[W_ESY, u], work[W_Q, u], work[W_V, u]
+        mu = work[W_MU, u] if state[u] == GENERAL else (work[W_E, u] - d * v) / q
         m = mu * q
         f = 1.0 / (d * v + m)
         s = where[0, u]
