@@ -118,7 +118,7 @@ def solve_exponential(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, v_c, n):
         h = e[t] / d
         excess = e[t] - mu_s * qt
         slope0 = d - span * inv_vc if n == 1.0 else d
-        v0 = excess / slope0 if slope0 > 0.0 else excess / d
+        v0 = excess / (slope0 if slope0 > 0.0 else d)
         v[t] = min(max(v0, 0.5 * h * 1e-12), h)
         lo[t] = 0.0
         hi[t] = h
