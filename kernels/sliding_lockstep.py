@@ -17,8 +17,10 @@ Here the row's sliding bristles are gathered into 1-D arrays and iterated togeth
   continue one by one with the same step (:data:`contact.MAX_ITER` iterations in all).
 
 Every bristle therefore takes exactly the iterations of the scalar solve: the results
-differ from it only through ``fast_exp`` (<= 1 ulp from ``math.exp`` over the range used)
-and do not depend on how many bristles are solved together or when the passes stop.
+differ from it only through ``fast_exp`` (<= 1 ulp from ``math.exp`` measured over the
+range used) and the one division per step of :func:`halley_step`, within the root's
+tolerance, and do not depend on how many bristles are solved together or when the
+passes stop.
 Compiled without fastmath flags (the arithmetic and its order are the scalar solve's).
 Bristles of a falling law past the well-posedness bound (``contact._single_root``
 false) are marked for the general solve of the caller.
