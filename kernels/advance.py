@@ -23,8 +23,6 @@ Arguments of :func:`advance_rigid` (all float64 unless noted):
   out         (n_steps, N_OUT)      totals after each step, overwritten
 """
 
-import math
-
 from numba import njit, prange
 
 from .contact import sliding_speed, update_bristle
@@ -48,6 +46,7 @@ from .row_pieces import (
     entering_path,
     is_radial_return,
     radial_entry,
+    radial_run,
     ring_run,
     sliding_coefficient,
     store_row,
@@ -149,55 +148,45 @@ def _advance_row(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params, 
         store_row(row_out, n, j, fx, fy, mz, stick, loaded, power, da)
 
 
-@njit(cache=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
+@njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
 def _advance_row_coulomb(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params,
                          mu_slide, drive, row_out):
     """:func:`_advance_row` for a sliding coefficient independent of speed (coulomb,
     static-kinetic), isotropic stiffness and no damping: the sliding bristle is the radial
     return ``e = e_trial mu q / (k |e_trial|)``, ``v = (|e_trial| - mu q / k) / dt``.
-    Branch-free over the cells behind the entry cell so that the loop vectorises; the
-    sums may be reassociated (results differ from :func:`_advance_row` by rounding)."""
+    The cells behind the entry cell run branch-free over 1-D views of the row's storage
+    (:func:`row_pieces.radial_run`), so the loop vectorises with contiguous loads on
+    either path (rows in parallel or not); the sums may be reassociated (results differ
+    from :func:`_advance_row` by rounding)."""
     n_x = ex.shape[1]
     k, dxc, da = params[P_KY], params[P_DX], params[P_DA]
     inv_k = 1.0 / k
     mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
+    ex_j, ey_j, sl_j, q_j = ex[j], ey[j], sliding[j], qz[j]
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
         qscale = drive[n, D_QSCALE] * inv_k        # q / k: a deflection per unit pressure
         vsx = c_x + spin * yj
         k0 = (phase + n + 1) % n_x
-        fx = fy = mz = stick = loaded = power = 0.0
+        ex_sum = ey_sum = xey_sum = stick = loaded = power = 0.0
         # cells behind the entry cell, in two contiguous runs of the ring buffer
         for seg in range(2):
             lo, hi, off = ring_run(seg, k0, n_x, entry_j)
-            for i in range(lo, hi):
-                s = i + off
-                qk = qz[j, i] * qscale
-                inside = qk > 0.0
-                was = sliding[j, s] == 1
-                vsy = c_y - spin * (x[i] + 0.5 * dxc)
-                etx = ex[j, s] - vsx * dt
-                ety = ey[j, s] - vsy * dt
-                e2 = etx * etx + ety * ety
-                bound = (mu_restick if was else mu_stick) * qk
-                slides = e2 > bound * bound
-                emag = math.sqrt(e2)
-                lim = mu_slide * qk
-                r = lim / emag if slides else 1.0
-                r = r if inside else 0.0
-                enx = etx * r
-                eny = ety * r
-                ex[j, s] = enx
-                ey[j, s] = eny
-                sliding[j, s] = 1 if (slides and inside) else 0
-                tx = k * enx
-                ty = k * eny
-                fx += tx
-                fy += ty
-                mz += x[i] * ty                  # - y_j F_x is added after the loop
-                stick += 1.0 if (inside and not slides) else 0.0
-                loaded += 1.0 if inside else 0.0
-                power += (lim * (emag - lim)) if (slides and inside) else 0.0
+            if hi <= lo:
+                continue
+            sx, sy, sxy, sst, sld, spw = radial_run(
+                ex_j[lo + off:hi + off], ey_j[lo + off:hi + off], sl_j[lo + off:hi + off],
+                q_j[lo:hi], x[lo:hi], qscale, vsx, c_y, spin, 0.5 * dxc, dt, mu_stick,
+                mu_restick, mu_slide)
+            ex_sum += sx
+            ey_sum += sy
+            xey_sum += sxy
+            stick += sst
+            loaded += sld
+            power += spw
+        fx = k * ex_sum
+        fy = k * ey_sum
+        mz = k * xey_sum                         # - y_j F_x is added below
         mz -= yj * fx
         power *= k / dt
         clear_front(j, entry_j, k0, (ex, ey), (ex, ey, sliding), None, 0.0)

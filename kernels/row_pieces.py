@@ -9,6 +9,7 @@ equations in ``docs/physics.md`` ("The bristle grid", "Elastic carcass").
 * :func:`ring_run`: the cells behind the entry cell as two contiguous runs of storage;
 * :func:`clear_front`, :func:`set_cell`, :func:`clear_state`: cells without a bristle;
 * :func:`entering_path`, :func:`radial_entry`: the bristle entering the contact;
+* :func:`radial_run`: the radial-return update of a contiguous run of cells;
 * :func:`store_row`, :func:`sum_rows`: a row's per-step sums, and their totals over rows
   in the fixed order 0..n_y-1 (bitwise the same for any thread count).
 """
@@ -125,6 +126,52 @@ def radial_entry(vsx, vsy, h, ddy, bound, limit, k):
         r = limit / emag
         return etx, ety, r, True, k * limit * (emag - limit) / h, r - r / e2 * ety * ety
     return etx, ety, 1.0, False, 0.0, 1.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def radial_run(exs, eys, sls, qs, xs, qscale_k, vsx, c_y, spin, half_dx, dt, mu_stick,
+               mu_restick, mu_slide):
+    """One contiguous run of cells behind the entry cell under the radial return (1-D
+    views of one row indexed from 0, so the loop compiles to contiguous vector loads):
+
+    ``exs, eys`` (n,) deflections [m] and ``sls`` (n,) uint8 sliding marks at the cells'
+    storage, updated in place; ``qs`` (n,) pressure [Pa] and ``xs`` (n,) centres [m] of
+    the same cells; ``qscale_k`` the step's pressure scale over K [m^3/N]; ``vsx`` [m/s],
+    the slip field ``V_s,y = c_y - spin x_mid`` along the path; ``dt`` [s].
+
+    A bristle sticks while ``|e_t| <= mu q / K`` (mu_restick when it slid, else
+    mu_stick), else returns to ``|e| = mu_slide q / K``; cells without pressure are
+    cleared. Branch-free. Returns ``(sum e_x, sum e_y, sum x e_y, stick count, loaded
+    count, sum l (|e_t| - l))`` over the run, ``l = mu_slide q / K`` [m, m, m^2, -, -,
+    m^2]: times K they are F_x, F_y, the x tau_y part of M_z per area, and times K / dt
+    the frictional power per area."""
+    ex_sum = ey_sum = xey_sum = stick = loaded = power = 0.0
+    for t in range(qs.shape[0]):
+        qk = qs[t] * qscale_k
+        inside = qk > 0.0
+        was = sls[t] == 1
+        vsy = c_y - spin * (xs[t] + half_dx)
+        etx = exs[t] - vsx * dt
+        ety = eys[t] - vsy * dt
+        e2 = etx * etx + ety * ety
+        bound = (mu_restick if was else mu_stick) * qk
+        slides = e2 > bound * bound
+        emag = math.sqrt(e2)
+        lim = mu_slide * qk
+        r = lim / emag if slides else 1.0
+        r = r if inside else 0.0
+        enx = etx * r
+        eny = ety * r
+        exs[t] = enx
+        eys[t] = eny
+        sls[t] = 1 if (slides and inside) else 0
+        ex_sum += enx
+        ey_sum += eny
+        xey_sum += xs[t] * eny
+        stick += 1.0 if (inside and not slides) else 0.0
+        loaded += 1.0 if inside else 0.0
+        power += (lim * (emag - lim)) if (slides and inside) else 0.0
+    return ex_sum, ey_sum, xey_sum, stick, loaded, power
 
 
 @njit(cache=True, inline="always")
