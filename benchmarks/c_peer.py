@@ -24,6 +24,7 @@ import os
 import shutil
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -210,10 +211,12 @@ def hardware_estimate(entries: list[dict], quick: bool) -> dict:
                     "law's iterative solve"}
 
 
-def c_peer_section(quick: bool) -> dict:
+def c_peer_section(quick: bool, grids: list[tuple[int, int]] | None = None) -> dict:
     """The C peer section of the benchmark JSON: ``c_updates_per_s`` and ``kernel_over_c``
     as ``{law: {flag_set: {"<nx>x<ny>": value}}}``, the entries behind them, the force
-    checks and the hardware estimate (``hardware_limit``); ``skipped`` says why not."""
+    checks and the hardware estimate (``hardware_limit``); ``skipped`` says why not.
+    ``grids`` default to :data:`QUICK_GRIDS` (quick, 3 repeats) or :data:`FULL_GRIDS`
+    (5 repeats)."""
     cc = find_compiler()
     result: dict = {"c_updates_per_s": {}, "kernel_over_c": {}, "skipped": None,
                     "flag_sets": {k: list(v) for k, v in FLAG_SETS.items()},
@@ -223,7 +226,7 @@ def c_peer_section(quick: bool) -> dict:
         result["skipped"] = "no C compiler found ($CC, cc, gcc): C peer not measured"
         return result
     result["compiler"] = compiler_version(cc)
-    grids = QUICK_GRIDS if quick else FULL_GRIDS
+    grids = grids or (QUICK_GRIDS if quick else FULL_GRIDS)
     repeats = 3 if quick else 5
     entries, notes = [], []
     saved_threads = numba.get_num_threads()
@@ -262,3 +265,18 @@ def c_peer_section(quick: bool) -> dict:
     except OSError:
         pass
     return result
+
+
+def add_to_results(results: dict, quick: bool,
+                   grids: list[tuple[int, int]] | None = None) -> None:
+    """The section into the benchmark JSON ``results``: ``c_peer`` (all of it) and, at the
+    top level, ``c_updates_per_s`` and ``kernel_over_c``. ``grids``: the run's kernel
+    grids, of which those up to 400 x 100 cells are used (the first of them with
+    ``quick``; none: the default of :func:`c_peer_section`)."""
+    print("kernels: compiled-C peer ...", file=sys.stderr, flush=True)
+    small = [g for g in grids or [] if g[0] * g[1] <= 40_000]
+    small = small[:1] if quick else small
+    section = c_peer_section(quick, grids=small or None)
+    results["c_peer"] = section
+    results["c_updates_per_s"] = section["c_updates_per_s"]
+    results["kernel_over_c"] = section["kernel_over_c"]

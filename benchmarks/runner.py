@@ -192,6 +192,9 @@ def run(argv: list[str] | None = None) -> dict:
                        "slide_minimal": hardware.SLIDE_MINIMAL,
                        "reasoning": "benchmarks/hardware.py (module docstring)"},
         }
+    if "kernels" in args.sections:          # the compiled-C peer (benchmarks/c_peer.py)
+        from .c_peer import add_to_results
+        add_to_results(results, args.quick, args.grids)
     if "closed-form" in args.sections:
         print("closed form ...", file=sys.stderr, flush=True)
         results["closed_form"] = closed_form_bench.measure(
