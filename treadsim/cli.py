@@ -15,17 +15,24 @@ errors are one line on stderr, never a traceback.
 
 from __future__ import annotations
 
-import argparse
-import logging
-import os
 import sys
-from collections.abc import Callable, Sequence
-from pathlib import Path
-from typing import Any
 
-from . import __version__
-from .errors import TreadsimError
-from .output_paths import ResultNotSaved, os_error_text
+from . import interrupts
+
+if __name__ == "__main__" or sys.argv[0].rsplit("/", 1)[-1] == "treadsim":
+    # this module is the program (the console script or ``python -m treadsim.cli``), not
+    # imported by one: a signal from here on is one line, exit 130, never a traceback
+    interrupts.guard_startup("treadsim: interrupted by {signal}; nothing written", 130)
+
+import argparse  # noqa: E402 - after the start-up guard, on purpose
+import logging  # noqa: E402
+import os  # noqa: E402
+from collections.abc import Callable, Sequence  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
+
+from .errors import TreadsimError  # noqa: E402
+from .output_paths import ResultNotSaved, os_error_text  # noqa: E402
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 EXIT_INTERRUPTED = 130
@@ -34,8 +41,6 @@ EXIT_BROKEN_PIPE = 141
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``treadsim`` command with ``argv`` (default: the command line); the exit code."""
-    from . import interrupts
-
     with interrupts.handling():
         args = argparse.Namespace(verbose=False)
         try:
@@ -105,6 +110,8 @@ def _os_error_line(err: OSError) -> str:
 
 def _parser() -> argparse.ArgumentParser:
     """The argument parser of every command."""
+    from . import __version__
+
     p = argparse.ArgumentParser(prog="treadsim", description=(
         "Contact-patch simulator of a rolling rubber wheel (brush model, LAT100 disk)."))
     p.add_argument("--version", action="version", version=f"treadsim {__version__}")

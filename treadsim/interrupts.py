@@ -13,21 +13,27 @@ the run.
 Numerical kernels cannot be interrupted from Python: they are called in chunks of a
 bounded number of steps (:mod:`treadsim.solvers.bristle.binding`), each a deferred
 stretch, so a signal is honoured within about a second.
+
+:func:`guard_startup` covers the moments before :func:`handling`: the ``treadsim``
+command calls it first thing, so that a signal while its modules are still being
+imported ends the process with one line and exit 130 (nothing is written before the
+work starts); :func:`handling` then takes over, and its end restores the handlers that
+were there before the guard. :func:`check` honours a signal in long pure-Python or NumPy
+stretches (grid building) that run in chunks.
 """
 
 from __future__ import annotations
 
 import contextlib
-import logging
+import os
 import signal
 import threading
 from collections.abc import Callable, Iterator
 from types import FrameType
 from typing import Any
 
-__all__ = ["SIGNALS", "Interrupted", "handling", "deferred", "caught_signal", "signal_name"]
-
-logger = logging.getLogger(__name__)
+__all__ = ["SIGNALS", "Interrupted", "handling", "deferred", "caught_signal", "signal_name",
+           "guard_startup", "check"]
 
 SIGNALS: tuple[signal.Signals, ...] = tuple(
     getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
@@ -61,6 +67,7 @@ class _State:
         self.defer = 0                     # nesting depth of deferred()
         self.pending: int | None = None    # a signal held back by deferred()
         self.caught: int | None = None     # the first signal delivered (the run stops)
+        self.before_guard: dict[int, _Handler] | None = None   # set by guard_startup()
 
 
 _state = _State()
@@ -78,7 +85,10 @@ def _handler(signum: int, frame: FrameType | None) -> None:
             _state.pending = signum
         return
     if _state.caught is not None:
-        logger.info("%s: already stopping, saving what is complete", signal_name(signum))
+        import logging  # here, not at the top: this module is imported at start-up
+
+        logging.getLogger(__name__).info("%s: already stopping, saving what is complete",
+                                         signal_name(signum))
         return
     _state.caught = signum
     raise Interrupted(signum)
@@ -95,6 +105,8 @@ def handling() -> Iterator[None]:
     if outermost:
         _state.caught = _state.pending = None
         _state.previous = {int(s): signal.signal(s, _handler) for s in SIGNALS}
+        if _state.before_guard is not None:     # the start-up guard ends here
+            _state.previous, _state.before_guard = _state.before_guard, None
     _state.installed += 1
     try:
         yield
@@ -140,6 +152,37 @@ def deferred() -> Iterator[None]:
                 _state.caught = _state.caught or signum
             else:
                 _handler(signum, None)
+
+
+def guard_startup(line: str, code: int) -> None:
+    """Until :func:`handling` starts: SIGINT, SIGTERM or SIGHUP writes ``line`` (with
+    ``{signal}`` replaced by the signal's name) to stderr and ends the process at once
+    with exit ``code`` (``os._exit``: no Python code runs after it, so no traceback
+    whatever was being imported). For a program's first lines only: before it has opened
+    any file. A no-op outside the main thread or when already guarded."""
+    if not _in_main_thread() or _state.before_guard is not None:
+        return
+
+    def _startup_handler(signum: int, frame: FrameType | None) -> None:
+        text = line.replace("{signal}", signal_name(signum)) + "\n"
+        with contextlib.suppress(OSError):
+            os.write(2, text.encode("utf-8", "replace"))
+        os._exit(code)
+
+    _state.before_guard = {int(s): signal.signal(s, _startup_handler) for s in SIGNALS}
+
+
+def check() -> None:
+    """Deliver a signal held back by an enclosing :func:`deferred` stretch now (raising
+    :class:`Interrupted` inside :func:`handling`); a no-op when none is pending. For
+    chunked NumPy or Python loops that run inside a deferred stretch; outside one,
+    Python's handler runs between bytecodes anyway and this costs nothing."""
+    if _state.pending is None or _state.defer == 0 or _state.installed == 0:
+        return
+    signum, _state.pending = _state.pending, None
+    if _state.caught is None:
+        _state.caught = signum
+        raise Interrupted(signum)
 
 
 def caught_signal() -> int | None:

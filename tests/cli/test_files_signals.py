@@ -9,6 +9,7 @@ file-size limit in a child process, and ``ENOSPC`` from ``os.write``.
 """
 
 import errno
+import importlib
 import os
 import signal
 import subprocess
@@ -25,7 +26,7 @@ from treadsim.output_paths import publish_bytes
 
 ROOT = Path(__file__).resolve().parents[2]
 COMPOUND_A = ROOT / "scenarios" / "lat100_compound_A.toml"
-SOLVE = sys.modules["treadsim.solve"]
+SOLVE = importlib.import_module("treadsim.solve")   # the module (treadsim.solve is the function)
 
 
 def closed_form_copy(folder: Path, name: str = "wet.toml", scenario_name: str | None = None

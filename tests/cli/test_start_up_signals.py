@@ -1,0 +1,61 @@
+"""SIGINT at any moment of the ``treadsim`` command's start-up (issue 12, item 4): one
+line on stderr, exit 130, never a traceback.
+
+The command is the installed console script in a child process, sent a real SIGINT after
+a delay counted from the moment its first module has run: the moment it catches SIGTERM
+(read from ``/proc/PID/status``; the interpreter itself catches only SIGINT, and a signal
+while the interpreter and its ``site`` start, before any line of treadsim, is Python's to
+handle). The delays span the rest of the start-up: the imports (about 2 s on a loaded
+machine), reading the scenario and the first kernel call.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+COMPOUND_A = ROOT / "scenarios" / "lat100_compound_A.toml"
+TREADSIM = Path(sys.executable).with_name("treadsim")
+
+pytestmark = [
+    pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc"),
+    pytest.mark.skipif(not TREADSIM.exists(), reason="the console script is not installed"),
+]
+
+
+def catches(pid: int, signum: int) -> bool:
+    """Whether process ``pid`` has a handler for ``signum`` (its bit in SigCgt)."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("SigCgt:"):
+                return bool(int(line.split()[1], 16) >> (signum - 1) & 1)
+    except (OSError, ValueError):
+        pass
+    return False
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("delay", [0.0, 0.05, 0.15, 0.3, 0.6, 1.0, 1.5])
+def test_sigint_during_start_up_is_one_line_and_exit_130(delay, tmp_path):
+    output = tmp_path / "r.h5"
+    child = subprocess.Popen(
+        [str(TREADSIM), "run", str(COMPOUND_A), "-o", str(output), "--no-plots",
+         "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "NUMBA_NUM_THREADS": "1"})
+    deadline = time.monotonic() + 30.0
+    while not catches(child.pid, signal.SIGTERM) and child.poll() is None:
+        assert time.monotonic() < deadline, "treadsim never started"
+        time.sleep(0.002)
+    time.sleep(delay)
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=120)
+    lines = err.strip().splitlines()
+    assert child.returncode == 130, (child.returncode, err)
+    assert len(lines) == 1 and lines[0].startswith("treadsim: interrupted"), err
+    assert "SIGINT" in lines[0] and "nothing written" in lines[0]
+    assert not output.exists()
