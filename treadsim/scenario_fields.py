@@ -13,6 +13,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict
 
 from . import units as u
 from .errors import quoted
+from .physical_limits import check_limit
 
 
 class _Model(BaseModel):
@@ -20,7 +21,7 @@ class _Model(BaseModel):
 
 
 def _quantity(dimension: u.Dimension) -> BeforeValidator:
-    return BeforeValidator(lambda v: u.to_si(v, dimension))
+    return BeforeValidator(lambda v: check_limit(u.to_si(v, dimension), dimension))
 
 
 def _positive(v: float, unit: str = "") -> float:
@@ -60,7 +61,8 @@ def _size(v: Any) -> float:
 
 
 def _positive_q(dim: u.Dimension) -> Any:
-    return Annotated[float, BeforeValidator(lambda v: _positive(u.to_si(v, dim), dim.si_unit))]
+    return Annotated[float, BeforeValidator(
+        lambda v: check_limit(_positive(u.to_si(v, dim), dim.si_unit), dim))]
 
 
 PositiveLength = _positive_q(u.LENGTH)

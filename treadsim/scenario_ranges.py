@@ -16,6 +16,7 @@ from pydantic import AfterValidator, BeforeValidator, Field
 
 from . import units as u
 from .errors import quoted
+from .physical_limits import check_limit
 from .scenario_fields import _number, _positive
 
 Sweep = tuple[float, ...]
@@ -152,7 +153,8 @@ def _sweep(dimension: u.Dimension | None, positive: bool,
     item)`` raises ValueError for a value out of range (a sweep's ends are checked)."""
 
     def convert(item: Any) -> float:
-        x = _number(item) if dimension is None else u.to_si(item, dimension)
+        x = _number(item) if dimension is None else check_limit(u.to_si(item, dimension),
+                                                                dimension)
         if positive and not x > 0.0:
             unit = "" if dimension is None else f" {dimension.si_unit}"
             raise ValueError(f"must be > 0{unit} (got {quoted(item)})")
@@ -196,3 +198,57 @@ def _slip_ratio(value: Any) -> Any:
     _kappa(min(parsed), min(parsed))
     _kappa(max(parsed), max(parsed))
     return parsed
+
+
+def _bounded(low: float, high: float, why: str, low_open: bool = True
+             ) -> Callable[[Any], float]:
+    """A validator of a plain number in (low, high] (``[low, high]`` with ``low_open``
+    False); ``why`` ends the message."""
+
+    def check(v: Any) -> float:
+        x = _number(v)
+        if low_open and low == 0.0:
+            _positive(x)                  # "must be > 0", as for every positive number
+        if not ((low < x if low_open else low <= x) and x <= high):
+            left = "(" if low_open else "["
+            raise ValueError(f"must be in {left}{low:g}, {high:g}] (got {x:.6g}): {why}")
+        return x
+
+    return check
+
+
+MAX_ANISOTROPY = 1e3
+"""Largest (and 1/it the smallest) tread stiffness ratio k_x / k_y: a tread block is
+stiffer along its long side by a factor of a few; 1e3 is a blade."""
+MAX_LOSS_FACTOR = 10.0
+"""Largest loss factor tan(delta) of the tread: rubber peaks near 2 at its glass
+transition; 10 is beyond any solid."""
+MAX_TOLERANCE = 1e-2
+"""Largest steady-state tolerance (relative to mu(0) F_z): 1e-2 already allows a 1 %
+error in every force; a larger one would report an unconverged pass as converged."""
+MAX_PRESSURE_POWER = 100.0
+"""Largest n of the pressure shape 1 - |xi|^n: at n = 100 the profile is uniform to 1 %
+over 95 % of the length."""
+MAX_WLF_C1 = 1e3
+"""Largest WLF constant C1 (measured: 8-20; 17.44 is the 'universal' value)."""
+MAX_GROSCH_WIDTH = 100.0
+"""Largest width of the Grosch friction peak [decades of speed] (measured: 1-4)."""
+
+AnisotropyRatio = Annotated[float, BeforeValidator(_bounded(
+    1.0 / MAX_ANISOTROPY, MAX_ANISOTROPY, "a tread is at most a few times stiffer one way",
+    low_open=False))]
+LossFactor = Annotated[float, BeforeValidator(_bounded(
+    0.0, MAX_LOSS_FACTOR, "rubber's tan(delta) peaks near 2"))]
+Tolerance = Annotated[float, BeforeValidator(_bounded(
+    0.0, MAX_TOLERANCE, "a larger tolerance reports a force error over 1 % as converged"))]
+PressurePower = Annotated[float, BeforeValidator(_bounded(
+    0.0, MAX_PRESSURE_POWER, "at 100 the profile is already uniform"))]
+WlfC1 = Annotated[float, BeforeValidator(_bounded(
+    0.0, MAX_WLF_C1, "measured C1 are 8-20"))]
+GroschWidth = Annotated[float, BeforeValidator(_bounded(
+    0.0, MAX_GROSCH_WIDTH, "measured widths are 1-4 decades"))]
+
+
+def slowness(v: Any) -> float:
+    """``friction.a_mu`` [s/m], bounded (:mod:`treadsim.physical_limits`)."""
+    return check_limit(u.to_si(v, u.SLOWNESS), u.SLOWNESS)

@@ -28,7 +28,6 @@ from .scenario_fields import (
     _Model,
     _mu_or_list,
     _number,
-    _positive,
     _positive_q,
     _quantity,
     _size,
@@ -39,8 +38,14 @@ from .scenario_ranges import (
     MAX_HALF_LENGTH_EXPONENT,
     MAX_SLIP_RATIO,
     MAX_TEST_POINTS,
+    AnisotropyRatio,
+    GroschWidth,
+    LossFactor,
+    PressurePower,
     Sweep,
     TestName,
+    Tolerance,
+    WlfC1,
     _angle,
     _cells,
     _friction_exponent,
@@ -49,6 +54,7 @@ from .scenario_ranges import (
     _scenario_name,
     _slip_ratio,
     _sweep,
+    slowness,
 )
 
 log = logging.getLogger(__name__)
@@ -151,7 +157,7 @@ def _half_length(value: Any) -> Any:
 
 class Pressure(_Model):
     kind: Literal["parabolic", "uniform", "hertz", "power", "map"]
-    power: Number | None = None
+    power: PressurePower | None = None
     map: str | None = None
 
     @model_validator(mode="after")
@@ -188,8 +194,8 @@ class Tread(_Model):
     k_area: _positive_q(u.STIFFNESS_PER_AREA) | None = None
     shear_modulus: _positive_q(u.MODULUS) | None = None
     thickness: Size | None = None
-    kx_over_ky: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] = 1.0
-    loss_factor: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] | None = None
+    kx_over_ky: AnisotropyRatio = 1.0
+    loss_factor: LossFactor | None = None
     loss_frequency: _positive_q(u.FREQUENCY) | None = None
     damping: _positive_q(u.DAMPING_PER_AREA) | None = None
 
@@ -254,14 +260,14 @@ class Friction(_Model):
     v_c: _positive_q(u.SPEED) | None = None
     exponent: Annotated[float, BeforeValidator(_friction_exponent)] | None = None
     mu0: Mu | None = None
-    a_mu: Annotated[float, BeforeValidator(lambda v: u.to_si(v, u.SLOWNESS))] | None = None
+    a_mu: Annotated[float, BeforeValidator(slowness)] | None = None
     speed: Annotated[Sweep, _sweep(u.SPEED, False)] | None = None
     mu_0: Mu | None = None
     mu_peak: Mu | None = None
     v_peak: th.PositiveSpeed | None = None
-    width: th.PositiveNumber | None = None                  # decades
+    width: GroschWidth | None = None                        # decades
     reference_temperature: th.Temperature | None = None     # K
-    wlf_c1: th.PositiveNumber | None = None
+    wlf_c1: WlfC1 | None = None
     wlf_c2: th.TemperatureStep | None = None                # K
     temperature: th.Temperature | None = None               # K; None: reference_temperature
     pressure_exponent: th.PressureExponent | None = None
@@ -421,7 +427,7 @@ class Grid(_Model):
 class SteadyState(_Model):
     """Controls of the steady-state iteration of the bristle solver."""
 
-    tolerance: Annotated[float, BeforeValidator(lambda v: _positive(_number(v)))] = 1e-9
+    tolerance: Tolerance = 1e-9
     max_passes: Annotated[int, BeforeValidator(_grid_int)] = 50
     warm_start: StrictBool = True
 

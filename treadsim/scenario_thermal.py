@@ -24,6 +24,7 @@ from pydantic import BeforeValidator, model_validator
 
 from . import units as u
 from .errors import quoted
+from .physical_limits import check_limit
 from .scenario_fields import PositiveLength, _Model, _number, _positive, _positive_q
 
 if TYPE_CHECKING:
@@ -75,7 +76,7 @@ def _temperature(value: Any) -> float:
     if not kelvin > 0.0:
         raise ValueError(f"must be above absolute zero, > 0 K (got {quoted(value)} = "
                          f"{kelvin:.6g} K)")
-    return kelvin
+    return check_limit(kelvin, u.TEMPERATURE)
 
 
 def _share(value: Any) -> float:
@@ -87,7 +88,7 @@ def _share(value: Any) -> float:
 
 def _non_negative(dim: u.Dimension) -> Any:
     def check(value: Any) -> float:
-        x = u.to_si(value, dim)
+        x = check_limit(u.to_si(value, dim), dim)
         if x < 0.0:
             raise ValueError(f"must be >= 0 {dim.si_unit} (got {x:.6g} {dim.si_unit})")
         return x
