@@ -101,6 +101,9 @@ def _fit(args: argparse.Namespace) -> int:
 
     refuse_existing(args.output, args.overwrite)
     check_plots(args.plots)
+    plot = None if args.plots is None else args.plots / f"{args.output.stem}_fit.png"
+    if plot is not None:
+        _refuse_existing_plots([plot], args.overwrite)
     base = load_scenario(args.scenario)
     curves = [read_curve(p) for p in args.data]
     grid = None
@@ -119,9 +122,8 @@ def _fit(args: argparse.Namespace) -> int:
     # every file first, then the report: a closed stdout (`| head`) loses no result
     saving(lambda: write_text(args.output, result.scenario_text), args.output)
     wrote = [args.output]
-    if args.plots:
+    if plot is not None:
         from .analysis.figures import fit_figure, save_figure
-        plot = args.plots / f"{args.output.stem}_fit.png"
         wrote.append(saving(lambda: save_figure(fit_figure(result), plot), plot))
     print(result.table())
     for path in wrote:
@@ -147,8 +149,12 @@ def _characterize(args: argparse.Namespace) -> int:
     check_plots(args.plots)
     if not args.sliding_tolerance > 0:
         raise TreadsimError(f"--sliding-tolerance must be > 0 (got {args.sliding_tolerance})")
+    curves = slip_curves(args.inputs, args.test)
+    if args.plots:
+        _refuse_existing_plots([_characteristics_path(c, args.plots) for c in curves],
+                               args.overwrite)
     rows, report, wrote = [], [], []
-    for curve in slip_curves(args.inputs, args.test):
+    for curve in curves:
         ch = guard(lambda c=curve: characterize(c.slip, c.force,
                                                 sliding_tolerance=args.sliding_tolerance,
                                                 stiffness_fit=args.stiffness_fit,
@@ -177,11 +183,25 @@ def _characteristics_plot(curve: SlipCurve, ch: Characteristics,
                           mf: MagicFormulaFit | None, folder: Path) -> Path:
     """Write the characteristics figure of ``curve`` to ``folder/<source>_<test>.png``."""
     from .analysis.figures import characteristics_figure, save_figure
-    from .plots.common import file_stem
 
     title = (f"{Path(curve.source).name} [{curve.test}]: compound {curve.compound}, "
              f"{curve.machine}, {curve.load:g} N, {curve.speed * 3.6:.3g} km/h")
     fig = characteristics_figure(curve.slip, curve.force, ch, mf=mf,
                                  slip_kind=curve.slip_kind, title=title)
-    stem = file_stem(f"{Path(curve.source).stem}_{curve.test}", "curve")
-    return save_figure(fig, folder / f"{stem}.png")
+    return save_figure(fig, _characteristics_path(curve, folder))
+
+
+def _characteristics_path(curve: SlipCurve, folder: Path) -> Path:
+    """``folder/<source stem>_<test>.png``: where the figure of ``curve`` goes."""
+    from .plots.common import file_stem
+
+    return folder / f"{file_stem(f'{Path(curve.source).stem}_{curve.test}', 'curve')}.png"
+
+
+def _refuse_existing_plots(paths: list[Path], overwrite: bool) -> None:
+    """Before any work: FileExistsError (exit 2, one line) when one of the figures
+    ``paths`` exists and ``overwrite`` is not set (as ``treadsim plot`` does)."""
+    if not overwrite:
+        from .plots.files import refuse_existing_files
+
+        refuse_existing_files(paths)
