@@ -111,6 +111,12 @@ class Evaluator:
     (:func:`curve_test` of its matched test) and, if given, the ``grid``. Counters:
     ``evaluations`` (solver runs), ``rejected`` (trials the scenario refused, counted by
     the caller); ``note`` is a warning for the fit result (or ``""``).
+
+    The curves' slip sweeps (hundreds of values, each a quantity to parse) are read
+    once, with the first trial scenario (:meth:`scenario_from_text`, the whole text);
+    later trials parse a text whose sweeps are only their ends (so that every range
+    check still sees them) and take the sweeps read the first time. The scenario is the
+    same, value for value (a 500-row curve took 0.25 s per trial to parse).
     """
 
     def __init__(self, base: Scenario, data: dict[str, Any], curves: list[MeasuredCurve],
@@ -133,14 +139,34 @@ class Evaluator:
             template["grid"] = {**template.get("grid", {}), "nx": int(nx), "ny": int(ny)}
         self.template = template
         self.kinds = [c.slip_kind for c in curves]
+        self._ends = copy.deepcopy(template)     # the template, each sweep only its ends
+        for t, c in zip(self._ends["test"], curves, strict=True):
+            t[c.slip_kind] = _ends_of(c.slip, "rad" if c.slip_kind == "slip_angle" else None)
+        self._sweeps: list[tuple[float, ...]] | None = None   # read by the first trial
         if method == "closed-form" and data.get("machine", {}).get("kind") == "lat100":
             self.note = ("the closed form uses the slip at the contact centre on the LAT100 "
                          "(disk curvature ignored)")
 
     def scenario_at(self, x: FloatArray) -> Scenario:
         """The trial scenario at ``x``, shape (p,); :class:`Rejected` if it does not
-        validate."""
-        d = copy.deepcopy(self.template)
+        validate. The first one is read whole; later ones take its slip sweeps."""
+        if self._sweeps is None:
+            scenario = self.scenario_from_text(x)
+            self._sweeps = [getattr(t, k) for t, k in zip(scenario.test, self.kinds,
+                                                           strict=True)]
+            return scenario
+        scenario = self._validated(self._ends, x)
+        tests = [t.model_copy(update={k: sweep}) for t, k, sweep in
+                 zip(scenario.test, self.kinds, self._sweeps, strict=True)]
+        return scenario.model_copy(update={"test": tests})
+
+    def scenario_from_text(self, x: FloatArray) -> Scenario:
+        """The trial scenario at ``x`` read from its whole text (every sweep parsed)."""
+        return self._validated(self.template, x)
+
+    def _validated(self, template: dict[str, Any], x: FloatArray) -> Scenario:
+        """``template`` with the values at ``x`` written in, read as scenario text."""
+        d = copy.deepcopy(template)
         for s, xi in zip(self.specs, x, strict=True):
             set_key(d, s.path, s.text(s.value(float(xi))))
         text = dumps_toml(d)
@@ -199,6 +225,14 @@ def _sweep_of(values: FloatArray, unit: str | None) -> Any:
         if np.allclose(even, v, rtol=0.0, atol=1e-12 * max(1.0, float(np.abs(v).max()))):
             return {"start": q(v[0]), "stop": q(v[-1]), "num": int(v.size)}
     return [q(x) for x in v]
+
+
+def _ends_of(values: FloatArray, unit: str | None) -> Any:
+    """The smallest and largest of ``values`` as a sweep list (one value if equal), as
+    :func:`_sweep_of` writes them: what a range check of the whole sweep looks at."""
+    v = np.asarray(values, dtype=np.float64)
+    ends = [float(v.min()), float(v.max())] if v.min() != v.max() else [float(v[0])]
+    return [f"{x!r} {unit}" if unit else x for x in ends]
 
 
 def _n_values(v: Any) -> int:
