@@ -160,6 +160,9 @@ def _parser() -> argparse.ArgumentParser:
 
     from . import cli_analysis
     cli_analysis.add_commands(sub)
+    for command in sub.choices.values():   # -v after the command too: `treadsim run X -v`
+        command.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
+                             help="log progress details (as before the command)")
     return p
 
 
@@ -273,8 +276,11 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    """``treadsim validate``: the validation cases; exit 1 when any fails."""
-    from .validate import format_table, run_validation
+    """``treadsim validate``: the validation cases, each row printed (and flushed) as soon
+    as its case is done, the running case on a status bar on stderr; exit 1 when any
+    fails."""
+    from .validate import CASES, run_validation
+    from .validation import table_header
 
     try:
         sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
@@ -286,14 +292,45 @@ def _validate(args: argparse.Namespace) -> int:
     if args.threads:
         import numba
         numba.set_num_threads(args.threads)
-    results = run_validation(sizes)
-    print(format_table(results))
+    width = max(len(name) for name in CASES)
+    print(table_header(width), flush=True)
+    status = _CaseStatus(len(CASES), width)
+    try:
+        results = run_validation(sizes, on_start=status.start, on_result=status.done)
+    finally:
+        status.close()
     failed = [r.name for r in results if not r.passed]
     if failed:
         print(f"treadsim: {len(failed)} validation case(s) failed", file=sys.stderr)
         return EXIT_FAILED
     print(f"all {len(results)} cases pass")
     return EXIT_OK
+
+
+class _CaseStatus:
+    """The case running, on a tqdm bar on stderr (none when stderr is not a terminal);
+    each finished case's row on stdout, flushed at once (a pipe sees it too)."""
+
+    def __init__(self, total: int, width: int) -> None:
+        from tqdm import tqdm
+
+        self._tqdm = tqdm
+        self._width = width
+        self._bar = tqdm(total=total, unit="case", file=sys.stderr, disable=None,
+                         leave=False, bar_format="{desc} [{n_fmt}/{total_fmt}, {elapsed}]")
+
+    def start(self, name: str) -> None:
+        self._bar.set_description_str(f"running {name}")
+
+    def done(self, result: Any) -> None:
+        from .validation import table_row
+
+        self._tqdm.write(table_row(result, self._width), file=sys.stdout)
+        sys.stdout.flush()
+        self._bar.update(1)
+
+    def close(self) -> None:
+        self._bar.close()
 
 
 def _overlay(args: argparse.Namespace) -> int:

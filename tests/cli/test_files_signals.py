@@ -343,7 +343,7 @@ def test_signal_during_the_write_leaves_the_complete_file(tmp_path, monkeypatch,
 def test_signal_during_validate_is_one_line_exit_130(monkeypatch, capsys):
     import treadsim.validate as validate
 
-    def running(sizes):
+    def running(sizes, **callbacks):
         signal.raise_signal(signal.SIGHUP)
         raise AssertionError("not stopped")
 

@@ -19,6 +19,7 @@ and :mod:`~treadsim.validation.table` (:class:`CaseResult`, :func:`format_table`
 
 from .builders import scenario_text
 from .registry import CASES, run_validation
-from .table import CaseResult, format_table
+from .table import CaseResult, format_table, table_header, table_row
 
-__all__ = ["CaseResult", "CASES", "run_validation", "format_table", "scenario_text"]
+__all__ = ["CaseResult", "CASES", "run_validation", "format_table", "table_header",
+           "table_row", "scenario_text"]

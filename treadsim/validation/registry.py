@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from . import elastic, rigid, thermal
 from .table import Case, CaseResult
@@ -14,6 +14,19 @@ CASES: dict[str, Case] = {**rigid.CASES, **elastic.CASES, **thermal.CASES}
 
 
 def run_validation(sizes: Sequence[int] = (50, 100, 200, 400),
-                   names: Sequence[str] | None = None) -> list[CaseResult]:
-    """Run the named cases (default all) on the grids ``sizes`` (n_x)."""
-    return [CASES[n](sizes) for n in (names or list(CASES))]
+                   names: Sequence[str] | None = None, *,
+                   on_start: Callable[[str], None] | None = None,
+                   on_result: Callable[[CaseResult], None] | None = None
+                   ) -> list[CaseResult]:
+    """Run the named cases (default all) on the grids ``sizes`` (n_x), in table order.
+
+    ``on_start(name)`` is called before each case and ``on_result(result)`` as soon as it
+    is done (``treadsim validate`` prints each row then)."""
+    results = []
+    for name in names or list(CASES):
+        if on_start is not None:
+            on_start(name)
+        results.append(CASES[name](sizes))
+        if on_result is not None:
+            on_result(results[-1])
+    return results

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, MutableMapping, Sequence
 from dataclasses import dataclass
 
-__all__ = ["CaseResult", "Case", "register_in", "format_table"]
+__all__ = ["CaseResult", "Case", "register_in", "format_table", "table_header", "table_row"]
 
 
 @dataclass(frozen=True)
@@ -50,9 +50,16 @@ def register_in(cases: MutableMapping[str, Case]) -> Callable[[str], Callable[[C
 def format_table(results: Sequence[CaseResult]) -> str:
     """Plain text: case, max error, order, pass/FAIL and detail, one line per case."""
     width = max(len(r.name) for r in results)
-    lines = [f"{'case':<{width}}  {'max error':>9}  {'order':>5}  result  detail"]
-    for r in results:
-        order = "-" if r.order is None else f"{r.order:.2f}"
-        lines.append(f"{r.name:<{width}}  {r.max_error:9.2e}  {order:>5}  "
-                     f"{'pass' if r.passed else 'FAIL':<6}  {r.detail}")
-    return "\n".join(lines)
+    return "\n".join([table_header(width), *(table_row(r, width) for r in results)])
+
+
+def table_header(width: int) -> str:
+    """The table's first line, for case names of up to ``width`` characters."""
+    return f"{'case':<{width}}  {'max error':>9}  {'order':>5}  result  detail"
+
+
+def table_row(r: CaseResult, width: int) -> str:
+    """The table's line of one case (names padded to ``width``), as soon as it is run."""
+    order = "-" if r.order is None else f"{r.order:.2f}"
+    return (f"{r.name:<{width}}  {r.max_error:9.2e}  {order:>5}  "
+            f"{'pass' if r.passed else 'FAIL':<6}  {r.detail}")
