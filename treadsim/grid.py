@@ -56,8 +56,25 @@ class BristleGrid:
         return self.dx * self.dy
 
     def pressure(self, fz: float) -> FloatArray:
-        """``q_z`` [Pa], shape (n_y, n_x), with ``sum q_z dA = F_z``."""
-        return self.shape * (fz / (float(self.shape.sum()) * self.cell_area))
+        """``q_z`` [Pa], shape (n_y, n_x), with ``sum q_z dA = F_z`` (in row blocks)."""
+        factor = fz / (float(self.shape.sum()) * self.cell_area)
+        out = np.empty_like(self.shape)
+        for rows in row_blocks(self.n_y, self.n_x):
+            np.multiply(self.shape[rows], factor, out=out[rows])
+        return out
+
+
+CHUNK_CELLS = 1 << 20
+"""Cells computed per NumPy call when building a grid (about 8 MB per float array, some
+milliseconds): Python runs its signal handlers only between calls, so a signal is
+honoured within a chunk, not after a whole 1e8-cell array (seconds)."""
+
+
+def row_blocks(n_y: int, n_x: int) -> list[slice]:
+    """Slices of whole rows of an (n_y, n_x) array, each of about :data:`CHUNK_CELLS`
+    cells (at least one row)."""
+    step = max(1, CHUNK_CELLS // max(n_x, 1))
+    return [slice(j, min(j + step, n_y)) for j in range(0, n_y, step)]
 
 
 def build_grid(contact: Contact, a: float, n_x: int, n_y: int,
@@ -71,32 +88,44 @@ def build_grid(contact: Contact, a: float, n_x: int, n_y: int,
         a_rows = a * np.sqrt(np.clip(1.0 - (y / b) ** 2, 0.0, None))
     else:
         a_rows = np.full(n_y, a)
-    inside = np.abs(x)[None, :] < a_rows[:, None]
-    xi = x[None, :] / np.where(a_rows > 0, a_rows, 1.0)[:, None]   # x / a_j
     kind = contact.pressure.kind
-    if kind == "parabolic":
-        shape = 1.0 - xi**2
-    elif kind == "uniform":
-        shape = np.ones((n_y, n_x))
-    elif kind == "power":
-        shape = 1.0 - np.abs(xi) ** float(contact.pressure.power)  # type: ignore[arg-type]
-    elif kind == "hertz":
-        shape = np.sqrt(np.clip(1.0 - (x[None, :] / a) ** 2 - (y[:, None] / b) ** 2, 0, None))
-    else:  # map
+    if kind == "map":
         shape = _interpolate_map(contact.pressure.map or "", scenario_path, x, y)
-    shape = np.where(inside, np.clip(shape, 0.0, None), 0.0)
+    else:
+        shape = np.empty((n_y, n_x))
+    entry = np.full(n_y, -1, dtype=np.int64)
+    frac = np.zeros(n_y)
+    for rows in row_blocks(n_y, n_x):     # the same operations, a block of rows at a time
+        a_block = a_rows[rows]
+        inside = np.abs(x)[None, :] < a_block[:, None]
+        shape[rows] = np.where(inside, np.clip(_shape(contact, kind, x, y[rows], a, b, a_block,
+                                                      shape[rows]), 0.0, None), 0.0)
+        for j, row in enumerate(inside, start=rows.start):
+            cells = np.flatnonzero(row)
+            if cells.size:
+                entry[j] = cells[-1]
+                frac[j] = (a_rows[j] - x[cells[-1]]) / dx
     if not shape.sum() > 0.0:
         raise ScenarioError(f"gives no pressure inside the contact on a {n_x} x {n_y} grid",
                             key="contact.pressure")
-    entry = np.full(n_y, -1, dtype=np.int64)
-    frac = np.zeros(n_y)
-    for j in range(n_y):
-        cells = np.flatnonzero(inside[j])
-        if cells.size:
-            entry[j] = cells[-1]
-            frac[j] = (a_rows[j] - x[cells[-1]]) / dx
     return BristleGrid(a=a, b=b, x=x, y=y, row_half_length=a_rows, shape=shape, entry=entry,
                        entry_frac=frac)
+
+
+def _shape(contact: Contact, kind: str, x: FloatArray, y: FloatArray, a: float, b: float,
+           a_rows: FloatArray, mapped: FloatArray) -> FloatArray:
+    """The pressure shape of rows at ``y`` (half lengths ``a_rows``), before it is
+    clipped to the contact; ``mapped`` is the interpolated map's block (kind "map")."""
+    xi = x[None, :] / np.where(a_rows > 0, a_rows, 1.0)[:, None]   # x / a_j
+    if kind == "parabolic":
+        return 1.0 - xi**2
+    if kind == "uniform":
+        return np.ones((y.size, x.size))
+    if kind == "power":
+        return 1.0 - np.abs(xi) ** float(contact.pressure.power)  # type: ignore[arg-type]
+    if kind == "hertz":
+        return np.sqrt(np.clip(1.0 - (x[None, :] / a) ** 2 - (y[:, None] / b) ** 2, 0, None))
+    return mapped
 
 
 def _interpolate_map(name: str, scenario_path: str, x: FloatArray, y: FloatArray) -> FloatArray:
@@ -109,5 +138,8 @@ def _interpolate_map(name: str, scenario_path: str, x: FloatArray, y: FloatArray
         raise ScenarioError(f"points cannot be triangulated ({type(exc).__name__}); "
                             "give a 2-D cloud of distinct points",
                             key="contact.pressure.map") from None
-    xx, yy = np.meshgrid(x, y)
-    return np.asarray(interp(xx, yy), dtype=np.float64)
+    out = np.empty((y.size, x.size))
+    for rows in row_blocks(y.size, x.size):
+        xx, yy = np.meshgrid(x, y[rows])
+        out[rows] = np.asarray(interp(xx, yy), dtype=np.float64)
+    return out

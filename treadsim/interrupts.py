@@ -18,8 +18,9 @@ stretch, so a signal is honoured within about a second.
 command calls it first thing, so that a signal while its modules are still being
 imported ends the process with one line and exit 130 (nothing is written before the
 work starts); :func:`handling` then takes over, and its end restores the handlers that
-were there before the guard. :func:`check` honours a signal in long pure-Python or NumPy
-stretches (grid building) that run in chunks.
+were there before the guard.
+Long NumPy work outside the kernels (grid building, :mod:`treadsim.grid`) runs in blocks
+of rows: Python runs the handler between two NumPy calls, so no check is needed there.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from types import FrameType
 from typing import Any
 
 __all__ = ["SIGNALS", "Interrupted", "handling", "deferred", "caught_signal", "signal_name",
-           "guard_startup", "check"]
+           "guard_startup"]
 
 SIGNALS: tuple[signal.Signals, ...] = tuple(
     getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
@@ -170,19 +171,6 @@ def guard_startup(line: str, code: int) -> None:
         os._exit(code)
 
     _state.before_guard = {int(s): signal.signal(s, _startup_handler) for s in SIGNALS}
-
-
-def check() -> None:
-    """Deliver a signal held back by an enclosing :func:`deferred` stretch now (raising
-    :class:`Interrupted` inside :func:`handling`); a no-op when none is pending. For
-    chunked NumPy or Python loops that run inside a deferred stretch; outside one,
-    Python's handler runs between bytecodes anyway and this costs nothing."""
-    if _state.pending is None or _state.defer == 0 or _state.installed == 0:
-        return
-    signum, _state.pending = _state.pending, None
-    if _state.caught is None:
-        _state.caught = signum
-        raise Interrupted(signum)
 
 
 def caught_signal() -> int | None:
