@@ -19,6 +19,7 @@ command calls it first thing, so that a signal while its modules are still being
 imported ends the process with one line and exit 130 (nothing is written before the
 work starts); :func:`handling` then takes over, and its end restores the handlers that
 were there before the guard.
+
 Long NumPy work outside the kernels (grid building, :mod:`treadsim.grid`) runs in blocks
 of rows: Python runs the handler between two NumPy calls, so no check is needed there.
 """
