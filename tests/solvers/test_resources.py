@@ -219,11 +219,11 @@ def test_estimate_against_tracemalloc_peak(monkeypatch):
 
 
 def test_memory_error_in_check_or_start_up_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
-    import sys
+    import importlib
 
     import treadsim.scenario
 
-    solve_module = sys.modules["treadsim.solve"]    # treadsim.solve is the function
+    solve_module = importlib.import_module("treadsim.solve")   # treadsim.solve: the function
 
     def exhausted(*args, **kwargs):
         raise MemoryError
