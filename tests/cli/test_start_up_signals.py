@@ -59,3 +59,25 @@ def test_sigint_during_start_up_is_one_line_and_exit_130(delay, tmp_path):
     assert len(lines) == 1 and lines[0].startswith("treadsim: interrupted"), err
     assert "SIGINT" in lines[0] and "nothing written" in lines[0]
     assert not output.exists()
+
+
+def test_import_treadsim_loads_no_heavy_library():
+    code = ("import sys, treadsim; print(sorted(m for m in ('numpy', 'pint', 'h5py', 'numba', "
+            "'scipy', 'pydantic') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_every_public_name_is_there_and_solve_stays_the_function():
+    import importlib
+
+    import treadsim
+
+    for name in treadsim.__all__:
+        assert getattr(treadsim, name) is not None, name
+    module = importlib.import_module("treadsim.solve")    # the submodule of the same name
+    assert treadsim.solve is module.solve and callable(treadsim.solve)
+    assert treadsim.units is importlib.import_module("treadsim.units")
+    with pytest.raises(AttributeError):
+        treadsim.no_such_name  # noqa: B018
