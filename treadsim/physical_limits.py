@@ -5,7 +5,8 @@ experiment, and would give a plausible wrong answer or an overflow deep in a ker
 
 :func:`check_limit` raises ValueError "must be ... (got ...)" (the scenario reader adds
 file, line and key). Lengths that size the brush have their own range
-(``scenario_fields.Size``); temperatures are checked in ``scenario_thermal``; the
+(``scenario_fields.Size``), rolled distances are bounded by the time and memory they
+take (``resources``); the
 tread's k_b only through the stiffness per area k = k_b / (2b) it gives, which must be
 finite (``scenario_schema``).
 """
@@ -22,7 +23,6 @@ LIMITS: dict[u.Dimension, tuple[float, str]] = {
     u.FORCE: (1e6, "1e6 N is 100 t on one wheel, beyond the largest mining-truck tyre "
                    "(about 1e6 N)"),
     u.SPEED: (1e3, "1000 m/s is beyond any wheel (the land speed record is 341 m/s)"),
-    u.LENGTH: (1e8, "1e8 m is 100 000 km rolled, beyond the life of any tyre"),
     u.CURVATURE: (1e3, "1e3 1/m is a path radius of 1 mm, below any contact patch"),
     u.STIFFNESS_PER_AREA: (1e15, "1e15 N/m^3 is a steel layer 0.1 mm thick (rubber "
                                  "treads are about 1e9 N/m^3)"),
