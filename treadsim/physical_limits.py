@@ -29,8 +29,9 @@ LIMITS: dict[u.Dimension, tuple[float, str]] = {
     u.MODULUS: (1e12, "1e12 Pa is stiffer than diamond (rubber is about 1e6 Pa)"),
     u.FREQUENCY: (1e9, "1e9 Hz is far above any rubber test (DMTA reaches 1e4 Hz)"),
     u.DAMPING_PER_AREA: (1e12, "1e12 N*s/m^3 is 1e6 times the damping of a rubber tread"),
-    u.STIFFNESS: (1e10, "1e10 N/m is a solid steel block (a carcass is about 1e5 N/m)"),
-    u.ROTATIONAL_STIFFNESS: (1e9, "1e9 N*m/rad is beyond any carcass (about 1e4)"),
+    u.STIFFNESS: (1e14, "1e14 N/m is 1e9 times a carcass (about 1e5 N/m); 1e12 N/m "
+                        "already behaves as rigid"),
+    u.ROTATIONAL_STIFFNESS: (1e12, "1e12 N*m/rad is 1e8 times a carcass (about 1e4)"),
     u.DAMPING: (1e9, "1e9 N*s/m is beyond any carcass (about 1e3)"),
     u.ROTATIONAL_DAMPING: (1e9, "1e9 N*m*s/rad is beyond any carcass (about 1)"),
     u.CORNERING_STIFFNESS: (1e9, "1e9 N/rad is beyond any tyre (about 1e5)"),
