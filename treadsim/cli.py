@@ -15,17 +15,26 @@ errors are one line on stderr, never a traceback.
 
 from __future__ import annotations
 
-import argparse
-import logging
-import os
 import sys
-from collections.abc import Callable, Sequence
-from pathlib import Path
-from typing import Any
 
-from . import __version__
-from .errors import TreadsimError
-from .output_paths import ResultNotSaved, os_error_text
+from . import interrupts
+
+_PROGRAM = __name__ == "__main__" or sys.argv[0].rsplit("/", 1)[-1] == "treadsim"
+"""This module is the program (the console script or ``python -m treadsim.cli``), not
+imported by one (a test, a notebook)."""
+
+if _PROGRAM:   # a signal from here on is one line, exit 130, never a traceback
+    interrupts.guard_startup("treadsim: interrupted by {signal}; nothing written", 130)
+
+import argparse  # noqa: E402 - after the start-up guard, on purpose
+import logging  # noqa: E402
+import os  # noqa: E402
+from collections.abc import Callable, Sequence  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
+
+from .errors import TreadsimError  # noqa: E402
+from .output_paths import ResultNotSaved, os_error_text  # noqa: E402
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 EXIT_INTERRUPTED = 130
@@ -34,8 +43,6 @@ EXIT_BROKEN_PIPE = 141
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``treadsim`` command with ``argv`` (default: the command line); the exit code."""
-    from . import interrupts
-
     with interrupts.handling():
         args = argparse.Namespace(verbose=False)
         try:
@@ -45,6 +52,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _dispatch(args)
         except KeyboardInterrupt as err:
             return _interrupted(err, args)
+        finally:
+            if _PROGRAM:
+                _quick_exit()
+
+
+def _quick_exit() -> None:
+    """Spare the program's exit the interpreter's last garbage collections over every
+    object of NumPy, Numba, Pint and SciPy (2.6-3.4 s after a run on a loaded machine,
+    0.4-0.7 s with this): ``gc.freeze`` exempts the objects alive now. The atexit
+    handlers and the closing of files still run."""
+    import gc
+
+    gc.freeze()
 
 
 def _dispatch(args: argparse.Namespace) -> int:
@@ -105,6 +125,8 @@ def _os_error_line(err: OSError) -> str:
 
 def _parser() -> argparse.ArgumentParser:
     """The argument parser of every command."""
+    from . import __version__
+
     p = argparse.ArgumentParser(prog="treadsim", description=(
         "Contact-patch simulator of a rolling rubber wheel (brush model, LAT100 disk)."))
     p.add_argument("--version", action="version", version=f"treadsim {__version__}")
@@ -157,6 +179,9 @@ def _parser() -> argparse.ArgumentParser:
     cli_analysis.add_commands(sub)
     cli_report.add_report(sub)
     cli_study.add_commands(sub)
+    for command in sub.choices.values():   # -v after the command too: `treadsim run X -v`
+        command.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
+                             help="log progress details (as before the command)")
     return p
 
 
@@ -270,8 +295,11 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    """``treadsim validate``: the validation cases; exit 1 when any fails."""
-    from .validate import format_table, run_validation
+    """``treadsim validate``: the validation cases, each row printed (and flushed) as soon
+    as its case is done, the running case on a status bar on stderr; exit 1 when any
+    fails."""
+    from .validate import CASES, run_validation
+    from .validation import table_header
 
     try:
         sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
@@ -283,14 +311,45 @@ def _validate(args: argparse.Namespace) -> int:
     if args.threads:
         import numba
         numba.set_num_threads(args.threads)
-    results = run_validation(sizes)
-    print(format_table(results))
+    width = max(len(name) for name in CASES)
+    print(table_header(width), flush=True)
+    status = _CaseStatus(len(CASES), width)
+    try:
+        results = run_validation(sizes, on_start=status.start, on_result=status.done)
+    finally:
+        status.close()
     failed = [r.name for r in results if not r.passed]
     if failed:
         print(f"treadsim: {len(failed)} validation case(s) failed", file=sys.stderr)
         return EXIT_FAILED
     print(f"all {len(results)} cases pass")
     return EXIT_OK
+
+
+class _CaseStatus:
+    """The case running, on a tqdm bar on stderr (none when stderr is not a terminal);
+    each finished case's row on stdout, flushed at once (a pipe sees it too)."""
+
+    def __init__(self, total: int, width: int) -> None:
+        from tqdm import tqdm
+
+        self._tqdm = tqdm
+        self._width = width
+        self._bar = tqdm(total=total, unit="case", file=sys.stderr, disable=None,
+                         leave=False, bar_format="{desc} [{n_fmt}/{total_fmt}, {elapsed}]")
+
+    def start(self, name: str) -> None:
+        self._bar.set_description_str(f"running {name}")
+
+    def done(self, result: Any) -> None:
+        from .validation import table_row
+
+        self._tqdm.write(table_row(result, self._width), file=sys.stdout)
+        sys.stdout.flush()
+        self._bar.update(1)
+
+    def close(self) -> None:
+        self._bar.close()
 
 
 def _overlay(args: argparse.Namespace) -> int:
