@@ -8,16 +8,26 @@ cache runs the same code, so :func:`ensure_compiled` has a child compile the ker
 into the cache (once per source digest, see :mod:`treadsim_kernels._cache`) before this
 process calls them.
 
-``python -m treadsim_kernels._warm rigid elastic`` is the child: one call of each kernel
-on a 1 x 2 grid, with the argument types of the solver's calls.
+``python -m treadsim_kernels._warm rigid-coulomb elastic`` is the child: one call of each
+kernel of those kinds on a 1 x 2 grid, with the argument types of the solver's calls. A
+scenario asks only for the kinds it calls (a coulomb scenario: ``rigid-coulomb``, one row
+loop, :mod:`treadsim_kernels.advance_points`).
+
+While the child compiles, one status line goes to the logger ``treadsim_kernels.compile``
+(level INFO, set on that logger so that it shows under a root logger at WARNING, as the
+command line's): "compiling the numerical kernels (first run, ~N s) ...", with N the
+seconds the same kinds took the last time they were compiled here (kept beside the
+caches, :data:`TIMES_FILE`), else :data:`EXPECTED_S`. A cache hit logs nothing.
 """
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numba
@@ -28,10 +38,24 @@ from . import layout as L
 __all__ = ["KINDS", "ensure_compiled", "compile_here"]
 
 logger = logging.getLogger(__name__)
+status = logging.getLogger("treadsim_kernels.compile")
+status.setLevel(logging.INFO)
 
-KINDS = ("rigid", "elastic", "thermal")
-"""Kernels :func:`ensure_compiled` can warm: ``advance_rigid``, ``advance_elastic``, and
+RIGID_LOOPS = ("coulomb", "isotropic", "general")
+"""The row loops of :mod:`treadsim_kernels.advance_points` (``rigid-<loop>`` kinds)."""
+
+KINDS = ("rigid", *(f"rigid-{loop}" for loop in RIGID_LOOPS), "elastic", "thermal")
+"""Kernels :func:`ensure_compiled` can warm: ``advance_rigid`` (every row loop in one
+kernel), the kernel of one row loop (``rigid-coulomb``, ...), ``advance_elastic``, and
 ``advance_rigid_thermal`` with ``patch_power_thermal`` (the flash model)."""
+
+EXPECTED_S = {"rigid": 40.0, "rigid-coulomb": 8.0, "rigid-isotropic": 12.0,
+              "rigid-general": 10.0, "elastic": 30.0, "thermal": 30.0}
+"""Seconds a cold compile of each kind takes on a 2-core machine with nothing else
+running (estimates, for the status line before the first compile here)."""
+
+TIMES_FILE = "treadsim-compile-times.json"
+"""Seconds each kind took to compile the last time, in the folder that holds the caches."""
 
 CHILD_FLAG = "TREADSIM_KERNELS_COMPILING"
 """Set in the child: it compiles, and does not start another child."""
@@ -53,7 +77,9 @@ def ensure_compiled(kinds: tuple[str, ...] = ("rigid", "elastic"),
     missing = [k for k in kinds if not _marker(k).exists()]
     if not missing:
         return 0.0
-    import time
+    times = _load_times()
+    expected = sum(times.get(k, EXPECTED_S.get(k, 30.0)) for k in missing)
+    status.info("compiling the numerical kernels (first run, ~%.0f s) ...", expected)
     t0 = time.perf_counter()
     env = {**os.environ, CHILD_FLAG: "1"}
     done = subprocess.run([sys.executable, "-m", "treadsim_kernels._warm", *missing],
@@ -63,7 +89,34 @@ def ensure_compiled(kinds: tuple[str, ...] = ("rigid", "elastic"),
         logger.warning("compiling the kernels in a child process failed (%s); compiling "
                        "here: this run's last bits may differ from cached runs",
                        (done.stderr.strip().splitlines() or ["no cache written"])[-1][:200])
-    return time.perf_counter() - t0
+    spent = time.perf_counter() - t0
+    logger.info("kernels %s compiled in %.1f s", ", ".join(missing), spent)
+    return spent
+
+
+def _times_path() -> Path:
+    return Path(numba.config.CACHE_DIR).parent / TIMES_FILE
+
+
+def _load_times() -> dict[str, float]:
+    """The recorded compile times per kind [s] ({} when none or unreadable)."""
+    try:
+        times = json.loads(_times_path().read_text())
+    except (OSError, ValueError):
+        return {}
+    return {k: float(v) for k, v in times.items() if isinstance(v, (int, float))} \
+        if isinstance(times, dict) else {}
+
+
+def _record_time(kind: str, seconds: float) -> None:
+    """Keep ``seconds`` as the compile time of ``kind`` (best effort)."""
+    times = _load_times()
+    times[kind] = round(seconds, 2)
+    try:
+        _times_path().parent.mkdir(parents=True, exist_ok=True)
+        _times_path().write_text(json.dumps(times, sort_keys=True) + "\n")
+    except OSError:
+        pass
 
 
 def compile_here(kinds: tuple[str, ...]) -> None:
@@ -82,9 +135,17 @@ def compile_here(kinds: tuple[str, ...]) -> None:
         return np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 2), dtype=np.uint8)
 
     for kind in kinds:
+        t0 = time.perf_counter()
         if kind == "rigid":
             advance_rigid(*state(), 0, x, y, qz, entry, entry_frac, params, friction, drive,
                           np.empty((1, 1, L.N_OUT)), np.empty((1, L.N_OUT)))
+        elif kind.startswith("rigid-") and kind[6:] in RIGID_LOOPS:
+            from .advance_points import KERNELS
+            KERNELS[kind[6:]](*(a[None] for a in state()), np.zeros(1, dtype=np.int64),
+                              x[None], y[None], qz[None], entry[None], entry_frac[None],
+                              params[None], friction, drive[None],
+                              np.array([[0, 0, 1]], dtype=np.int64), 1,
+                              np.empty((1, 1, 1, L.N_OUT)), np.empty((1, 1, L.N_OUT)))
         elif kind == "elastic":
             carcass = np.zeros(L.N_CARCASS)
             carcass[[L.C_KY, L.C_TENSION, L.C_FOUNDATION, L.C_TOL, L.C_MAX_ITER]] = 1.0
@@ -111,6 +172,8 @@ def compile_here(kinds: tuple[str, ...]) -> None:
             raise ValueError(f"unknown kernel kind {kind!r}; known: {', '.join(KINDS)}")
         _marker(kind).parent.mkdir(parents=True, exist_ok=True)
         _marker(kind).write_text("compiled by a child process\n")
+        if os.environ.get(CHILD_FLAG):
+            _record_time(kind, time.perf_counter() - t0)
 
 
 if __name__ == "__main__":

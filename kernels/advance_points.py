@@ -9,10 +9,10 @@ summed in the fixed order 0..n_y-1 (:func:`row_pieces.sum_rows`), so each point'
 are bitwise those of :func:`advance.advance_rigid` on that point alone, whatever the items,
 the thread count or the order in which threads take items.
 
-There is one kernel per row loop and per schedule (``advance_<loop>_parallel`` over
-items with ``prange``, ``advance_<loop>_serial`` on the calling thread), so that a
-scenario compiles only the row loop its law takes (:data:`KERNELS`, chosen in Python by
-:func:`row_loop`).
+There is one kernel per row loop (``advance_<loop>``, :data:`KERNELS`, chosen in Python
+by :func:`row_loop`), so that a scenario compiles only the row loop its law takes. On one
+thread (``n_workers = 1`` after ``numba.set_num_threads(1)``) the same compiled code runs
+every item on the calling thread, with no other thread woken.
 
 Arguments (float64 unless noted); P points of one grid shape (n_y, n_x):
 
@@ -27,8 +27,9 @@ Arguments (float64 unless noted); P points of one grid shape (n_y, n_x):
   params      (P, N_PARAMS)  see layout
   friction    (>= 2,)        packed friction law, the same for every point
   drive       (P, n_steps, N_DRIVE)
-  items       (n_items, 3)   int64 (point, first row, end row) (parallel kernels only)
-  n_workers   int            threads that take items (parallel kernels only)
+  items       (n_items, 3)   int64 (point, first row, end row); every row of every
+                             point once
+  n_workers   int            threads that take items (at most Numba's thread count)
   row_out     (P, n_steps, n_y, N_OUT) scratch, overwritten
   out         (P, n_steps, N_OUT)      totals of each point after each step, overwritten
 """
@@ -66,8 +67,8 @@ def _sum_points(row_out, out):
 
 
 @njit(cache=True, parallel=True)
-def advance_coulomb_parallel(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
-                             friction, drive, items, n_workers, row_out, out):
+def advance_coulomb(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
+                    friction, drive, items, n_workers, row_out, out):
     """The items on ``n_workers`` threads, each taking the next item when it is done
     (dynamic scheduling), with the radial-return row loop (module docstring)."""
     mu_slide = sliding_coefficient(friction)
@@ -85,22 +86,9 @@ def advance_coulomb_parallel(ex, ey, sliding, phase, x, y, qz, entry, entry_frac
     _sum_points(row_out, out)
 
 
-@njit(cache=True)
-def advance_coulomb_serial(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
-                           friction, drive, row_out, out):
-    """Every row of every point on the calling thread, radial-return row loop."""
-    mu_slide = sliding_coefficient(friction)
-    for p in range(ex.shape[0]):
-        for j in range(ex.shape[1]):
-            _advance_row_coulomb(j, ex[p], ey[p], sliding[p], phase[p], x[p], y[p, j],
-                                 qz[p], entry[p, j], entry_frac[p, j], params[p], mu_slide,
-                                 drive[p], row_out[p])
-    _sum_points(row_out, out)
-
-
 @njit(cache=True, parallel=True)
-def advance_isotropic_parallel(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
-                               friction, drive, items, n_workers, row_out, out):
+def advance_isotropic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
+                      friction, drive, items, n_workers, row_out, out):
     """The items on ``n_workers`` threads, each taking the next item when it is done
     (dynamic scheduling), with the isotropic row loop (module docstring)."""
     taken = np.zeros(1, dtype=np.int64)
@@ -117,21 +105,9 @@ def advance_isotropic_parallel(ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     _sum_points(row_out, out)
 
 
-@njit(cache=True)
-def advance_isotropic_serial(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
-                             friction, drive, row_out, out):
-    """Every row of every point on the calling thread, isotropic row loop."""
-    for p in range(ex.shape[0]):
-        for j in range(ex.shape[1]):
-            _advance_row_isotropic(j, ex[p], ey[p], sliding[p], phase[p], x[p], y[p, j],
-                                   qz[p], entry[p, j], entry_frac[p, j], params[p], friction,
-                                   drive[p], row_out[p])
-    _sum_points(row_out, out)
-
-
 @njit(cache=True, parallel=True)
-def advance_general_parallel(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
-                             friction, drive, items, n_workers, row_out, out):
+def advance_general(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
+                    friction, drive, items, n_workers, row_out, out):
     """The items on ``n_workers`` threads, each taking the next item when it is done
     (dynamic scheduling), with the general row loop (module docstring)."""
     taken = np.zeros(1, dtype=np.int64)
@@ -148,21 +124,6 @@ def advance_general_parallel(ex, ey, sliding, phase, x, y, qz, entry, entry_frac
     _sum_points(row_out, out)
 
 
-@njit(cache=True)
-def advance_general_serial(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
-                           friction, drive, row_out, out):
-    """Every row of every point on the calling thread, general row loop."""
-    for p in range(ex.shape[0]):
-        for j in range(ex.shape[1]):
-            _advance_row(j, ex[p], ey[p], sliding[p], phase[p], x[p], y[p, j],
-                         qz[p], entry[p, j], entry_frac[p, j], params[p], friction,
-                         drive[p], row_out[p])
-    _sum_points(row_out, out)
-
-
-KERNELS = {
-    "coulomb": (advance_coulomb_parallel, advance_coulomb_serial),
-    "isotropic": (advance_isotropic_parallel, advance_isotropic_serial),
-    "general": (advance_general_parallel, advance_general_serial),
-}
-"""(parallel, serial) kernel of each row loop."""
+KERNELS = {"coulomb": advance_coulomb, "isotropic": advance_isotropic,
+           "general": advance_general}
+"""The kernel of each row loop."""

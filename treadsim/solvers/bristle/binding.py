@@ -24,6 +24,7 @@ import numpy as np
 import treadsim_kernels as tk
 from numpy.typing import NDArray
 from treadsim_kernels import layout as L
+from treadsim_kernels._warm import RIGID_LOOPS
 
 from ...carcass import MAX_ITER as MAX_CARCASS_ITER
 from ...carcass import TOLERANCE as CARCASS_TOLERANCE
@@ -31,6 +32,7 @@ from ...carcass import CarcassParameters
 from ...grid import BristleGrid, build_grid
 from ...interrupts import Interrupted, deferred
 from ...scenario_schema import Friction, Scenario
+from .rigid_points import loop_of, run_rows
 
 __all__ = ["pack_friction", "restick_value", "friction_slope", "pack_carcass", "BristleState",
            "KernelSetup", "point_setup", "StepTotals", "CarcassSteps", "drive_steps",
@@ -465,9 +467,8 @@ def _run_chunk(state: BristleState, setup: KernelSetup, drive: FloatArray, out: 
         state.row_power = row_out[-1, :, L.O_POWER].copy()
     elif setup.carcass is None:
         row_out = np.empty((n_steps, g.n_y, L.N_OUT))
-        tk.advance_rigid(state.ex, state.ey, state.sliding, state.phase, g.x, g.y, setup.qz,
-                         g.entry, g.entry_frac, setup.params, setup.friction, drive, row_out,
-                         out)
+        run_rows(state.ex, state.ey, state.sliding, state.phase, g.x, g.y, setup.qz, g.entry,
+                 g.entry_frac, setup.params, setup.friction, drive, row_out, out)
         state.row_power = row_out[-1, :, L.O_POWER].copy()
     else:
         eout = np.empty((n_steps, L.N_EOUT))
@@ -587,15 +588,30 @@ def set_threads(threads: int | None) -> None:
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
 
-def warm_up(elastic: bool = False) -> float:
-    """Compile (or load from cache) the kernels once per process; the seconds it took
-    now (0 when they were ready), kept apart from the run time."""
-    kinds = ("rigid", "elastic") if elastic else ("rigid",)
+def rigid_loop(scenario: Scenario) -> str:
+    """The rigid kernel's row loop for ``scenario`` (``coulomb``, ``isotropic`` or
+    ``general``, :mod:`treadsim_kernels.advance_points`): from its law, stiffness ratio
+    and damping, as :func:`point_setup` packs them."""
+    b = scenario.contact.half_width
+    params = np.zeros(L.N_PARAMS)
+    k, c, ratio = (scenario.tread.stiffness_per_area(b), scenario.tread.damping_per_area(b),
+                   scenario.tread.kx_over_ky)
+    params[L.P_KX], params[L.P_KY], params[L.P_CX], params[L.P_CY] = k * ratio, k, c * ratio, c
+    return loop_of(params, _pack_law(scenario.friction))
+
+
+def warm_up(elastic: bool = False, scenario: Scenario | None = None) -> float:
+    """Compile (or load from cache) the kernels once per process: the rigid kernel of
+    ``scenario``'s row loop (every row loop without a scenario) and, for an ``elastic``
+    carcass, the elastic kernel. The seconds it took now (0 when they were ready), kept
+    apart from the run time."""
+    loops = (rigid_loop(scenario),) if scenario is not None else RIGID_LOOPS
+    kinds = tuple(f"rigid-{loop}" for loop in loops) + (("elastic",) if elastic else ())
     spent = tk.ensure_compiled(kinds) if not all(k in _compiled for k in kinds) else 0.0
     for kind in kinds:
         if kind not in _compiled:
             t0 = time.perf_counter()
-            _call_kernel_tiny(elastic=kind == "elastic")
+            _call_kernel_tiny(kind)
             _compiled[kind] = time.perf_counter() - t0
             spent += _compiled[kind]
             logger.info("%s kernel ready in %.3g s (compile or cache load)", kind,
@@ -603,18 +619,22 @@ def warm_up(elastic: bool = False) -> float:
     return spent
 
 
-def _call_kernel_tiny(elastic: bool = False) -> None:
-    """One step on a 1 x 2 grid: triggers compilation (or the cache load)."""
+def _call_kernel_tiny(kind: str) -> None:
+    """One step on a 1 x 2 grid with the kernel of ``kind`` (``elastic`` or
+    ``rigid-<loop>``): triggers compilation (or the cache load)."""
     grid = BristleGrid(a=1.0, b=1.0, x=np.array([-0.5, 0.5]), y=np.zeros(1),
                        row_half_length=np.ones(1), shape=np.ones((1, 2)),
                        entry=np.array([1], dtype=np.int64), entry_frac=np.array([0.5]))
     params = np.zeros(L.N_PARAMS)
     params[[L.P_KX, L.P_KY, L.P_DX, L.P_DA, L.P_MU_STICK, L.P_MU_RESTICK]] = 1.0
+    if kind == "rigid-isotropic":
+        params[[L.P_CX, L.P_CY]] = 1.0        # damped: not the radial return
+    elif kind == "rigid-general":
+        params[L.P_KX] = 2.0                  # anisotropic
     carcass = None
-    if elastic:
+    if kind == "elastic":
         carcass = np.zeros(L.N_CARCASS)
         carcass[[L.C_KY, L.C_TENSION, L.C_FOUNDATION, L.C_TOL, L.C_MAX_ITER]] = 1.0
     setup = KernelSetup(grid=grid, qz=np.ones((1, 2)), params=params,
                         friction=np.array([0.0, 1.0]), mu0=1.0, fz=1.0, carcass=carcass)
     run_kernel(BristleState(1, 2), setup, drive_steps(0.0, -0.1, 0.0, 1.0, 1.0, n_steps=1))
-

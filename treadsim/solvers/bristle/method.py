@@ -45,7 +45,8 @@ class Bristle(Method):
         return out
 
     def prepare(self, scenario: Scenario) -> None:
-        self.compile_time += warm_up(elastic=scenario.carcass.model == "elastic")
+        self.compile_time += warm_up(elastic=scenario.carcass.model == "elastic",
+                                     scenario=scenario)
 
     def solve_test(self, scenario: Scenario, test: SteadyTest | TransientTest,
                    progress: Progress | None = None) -> TestResult:

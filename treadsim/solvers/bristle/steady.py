@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from ...carcass import CarcassParameters, carcass_parameters
 from ...grid import BristleGrid
+from ...interrupts import deferred
 from ...points import TestPoints, steady_points
 from ...result import CHATTER_ALTERNATIONS, Status, TestKind, TestResult, worst_status
 from ...scenario_schema import Scenario, SteadyTest
@@ -44,6 +45,7 @@ from .binding import (
     thermal_steps,
 )
 from .fields import FieldStore
+from .steady_batch import PointBatch, adopt, batchable
 from .tread_heat import abrasion, test_heat, with_programme
 
 __all__ = ["MAX_ALTERNATIONS", "FX_TOLERANCE", "MAX_FREE_ITER", "PointOut", "solve_steady",
@@ -108,8 +110,49 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
     chatter = np.zeros(n, dtype=np.int64)
     done = 0
     status = Status.SUCCESS
+
+    def finish(p: int, out: PointOut, setup: KernelSetup) -> None:
+        """Collect point p's outputs from ``out`` and the bristles it left in ``state``."""
+        if scenario.wear is not None and out.converged:
+            cols["abrasion"][p], cols["abrasion_mass"][p] = abrasion(
+                scenario, state, float(out.totals.power), setup.grid.dx /
+                rolling_speed(float(pts.speed[p]), float(pts.slip_angle[p]),
+                              out.slip_ratio), setup.grid.cell_area, setup.grid.dx)
+        cols["fx"][p], cols["fy"][p], cols["mz"][p] = out.totals.forces
+        cols["stick"][p] = out.totals.stick_share
+        cols["power"][p] = out.totals.power
+        steps = state.carcass_steps
+        if steps is not None:
+            cols["u"][p], cols["v"][p] = steady_shifts(
+                carcass_parameters(scenario, setup.grid.a), out.totals)
+            cols["psi"][p] = steps.psi[-1]
+        kappa[p], passes[p], converged[p] = out.slip_ratio, out.passes, out.converged
+        if not out.converged:
+            messages.append(f"point {p}: {out.message}")
+        chatter[p] = stick_slip_alternations(state, setup)
+        if fields is not None:
+            fields.store(p, state, setup, out.coeffs, dt=setup.grid.dx / rolling_speed(
+                float(pts.speed[p]), float(pts.slip_angle[p]), out.slip_ratio))
+        if progress:
+            progress(1)
+
+    batch = (PointBatch(scenario, test, pts, lambda fz: _steady_setup(scenario, fz, grids))
+             if batchable(scenario, pts, heat is not None) else None)
     try:
-        for p in range(n):
+        while done < n:
+            if batch is not None:
+                with deferred():
+                    accepted, whole = batch.run(done, state)
+                for out, setup, run in accepted:
+                    adopt(state, run)
+                    half[done] = setup.grid.a
+                    finish(done, out, setup)
+                    done += 1
+                if whole:
+                    continue
+                if done >= n:
+                    break
+            p = done
             setup = _steady_setup(scenario, float(pts.load[p]), grids)
             if not scenario.steady_state.warm_start:
                 state.reset()
@@ -119,29 +162,8 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
             else:
                 out, setup = _heated_point(scenario, test, pts, p, setup, state, heat,
                                            float(nominal_vr[p]), cols)
-            if scenario.wear is not None and out.converged:
-                cols["abrasion"][p], cols["abrasion_mass"][p] = abrasion(
-                    scenario, state, float(out.totals.power), setup.grid.dx /
-                    rolling_speed(float(pts.speed[p]), float(pts.slip_angle[p]),
-                                  out.slip_ratio), setup.grid.cell_area, setup.grid.dx)
-            cols["fx"][p], cols["fy"][p], cols["mz"][p] = out.totals.forces
-            cols["stick"][p] = out.totals.stick_share
-            cols["power"][p] = out.totals.power
-            steps = state.carcass_steps
-            if steps is not None:
-                cols["u"][p], cols["v"][p] = steady_shifts(
-                    carcass_parameters(scenario, setup.grid.a), out.totals)
-                cols["psi"][p] = steps.psi[-1]
-            kappa[p], passes[p], converged[p] = out.slip_ratio, out.passes, out.converged
-            if not out.converged:
-                messages.append(f"point {p}: {out.message}")
-            chatter[p] = stick_slip_alternations(state, setup)
-            if fields is not None:
-                fields.store(p, state, setup, out.coeffs, dt=setup.grid.dx / rolling_speed(
-                    float(pts.speed[p]), float(pts.slip_angle[p]), out.slip_ratio))
+            finish(p, out, setup)
             done = p + 1
-            if progress:
-                progress(1)
     except KeyboardInterrupt:
         status = Status.INTERRUPTED
         if not quiet:

@@ -1,0 +1,134 @@
+"""Points of a steady sweep in parallel (issue 14 item 1): every scheduling choice gives
+bitwise the results of the serial driver (one thread, point by point).
+
+The reference is ``solve(..., threads=1)``: no batches, every kernel call on the calling
+thread. Each choice of :func:`rigid_points.schedule` is forced in turn (the size limit
+that keeps small calls serial switched off), so the parallel kernels run on these tiny
+grids too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from treadsim_kernels import advance_rigid
+from treadsim_kernels import layout as L
+from treadsim_kernels.advance_points import KERNELS, row_loop
+
+import treadsim
+from treadsim.solvers.bristle import rigid_points, steady_batch
+from treadsim.validation.builders import COULOMB, EXPONENTIAL, scenario_text
+
+from .test_reproducible import assert_bitwise_equal
+
+SWEEP = ('[[test]]\nname = "sweep"\nspeed = "3.7 km/h"\nload = "65 N"\nslip_ratio = 0.0\n'
+         'slip_angle = { start = "0 deg", stop = "40 deg", num = 9 }\nfields = true\n')
+LOADS = ('[[test]]\nname = "loads"\nspeed = "3.7 km/h"\nslip_ratio = 0.02\n'
+         'slip_angle = "5 deg"\nload = { start = "30 N", stop = "90 N", num = 5 }\n')
+
+
+def _scenario(friction: str, tread_extra: str = "", steady: str | None = None):
+    return treadsim.loads_scenario(scenario_text(24, SWEEP + LOADS, ny=5, friction=friction,
+                                                 tread_extra=tread_extra,
+                                                 steady_state=steady))
+
+
+CASES = {
+    "coulomb": (COULOMB, ""),
+    "isotropic": (EXPONENTIAL, "loss_factor = 0.3\nloss_frequency = \"10 Hz\""),
+    "general": (COULOMB, "kx_over_ky = 0.7"),
+    "chatter": (EXPONENTIAL, ""),        # undamped falling friction: some points chatter
+}
+
+
+@pytest.mark.parametrize("how", ["points", "rows", "serial"])
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_each_schedule_is_bitwise_the_serial_driver(case, how, monkeypatch):
+    friction, extra = CASES[case]
+    scenario = _scenario(friction, extra)
+    serial = treadsim.solve(scenario, threads=1, quiet=True)
+    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: how)
+    calls = []
+    run = steady_batch.run_points
+    monkeypatch.setattr(steady_batch, "run_points",
+                        lambda *a: calls.append(len(a[0])) or run(*a))
+    batched = treadsim.solve(scenario, threads=2, quiet=True)
+    assert calls and max(calls) >= 2, "no batch ran"
+    assert_bitwise_equal(serial, batched, f"{case}, {how}")
+    if case == "chatter":       # the fallback to the serial driver was taken
+        assert serial.tests[0].passes.max() > 1
+
+
+def test_cold_start_points_are_bitwise_the_serial_driver(monkeypatch):
+    scenario = _scenario(COULOMB, "", steady="warm_start = false")
+    serial = treadsim.solve(scenario, threads=1, quiet=True)
+    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: "points")
+    assert_bitwise_equal(serial, treadsim.solve(scenario, threads=2, quiet=True), "cold")
+
+
+def test_default_schedule_follows_size_and_threads():
+    big = rigid_points.PARALLEL_MIN_UPDATES
+    assert rigid_points.schedule(10, 20, 10 * big, threads=1) == "serial"
+    assert rigid_points.schedule(10, 20, big - 1, threads=2) == "serial"
+    assert rigid_points.schedule(4, 20, big, threads=2) == "points"
+    assert rigid_points.schedule(3, 20, big, threads=2) == "rows"
+    assert rigid_points.schedule(1, 3, big, threads=2) == "serial"
+
+
+def _problem(loop: str, seed: int = 3):
+    """A 5 x 12 grid (parabolic rows, entry at the front cell) for ``loop``."""
+    rng = np.random.default_rng(seed)
+    n_y, n_x = 5, 12
+    x = np.linspace(-1.0, 1.0, n_x) * 3.7e-3
+    y = np.linspace(-1.0, 1.0, n_y) * 9e-3
+    qz = np.outer(1.0 - (y / 0.01) ** 2, 1.0 - (x / 3.8e-3) ** 2) * 4e5
+    params = np.zeros(L.N_PARAMS)
+    params[[L.P_KX, L.P_KY]] = 4e8 * (0.7 if loop == "general" else 1.0), 4e8
+    params[[L.P_CX, L.P_CY]] = (2e6, 2e6) if loop == "isotropic" else (0.0, 0.0)
+    params[L.P_DX], params[L.P_DA] = x[1] - x[0], (x[1] - x[0]) * (y[1] - y[0])
+    params[[L.P_MU_STICK, L.P_MU_RESTICK]] = 1.2
+    friction = (np.array([L.F_COULOMB, 1.2]) if loop != "isotropic"
+                else np.array([L.F_EXPONENTIAL, 1.2, 0.6, 0.5, 1.0]))
+    n_steps = 30
+    drive = np.zeros((n_steps, L.N_DRIVE))
+    drive[:, L.D_CX] = 0.02 * rng.standard_normal(n_steps)
+    drive[:, L.D_CY] = -0.1 + 0.02 * rng.standard_normal(n_steps)
+    drive[:, L.D_SPIN], drive[:, L.D_DT], drive[:, L.D_QSCALE] = 0.5, 3.6e-4, 1.0
+    entry = np.full(n_y, n_x - 1, dtype=np.int64)
+    return (x, y, qz, entry, np.full(n_y, 0.5), params, friction, drive)
+
+
+@pytest.mark.parametrize("loop", ["coulomb", "isotropic", "general"])
+def test_kernels_equal_advance_rigid_on_a_small_grid(loop):
+    """A grid below advance_rigid's parallel size runs its rows on one thread: the
+    serial, points and rows kernels give its bits, each point at its own phase."""
+    x, y, qz, entry, frac, params, friction, drive = _problem(loop)
+    assert row_loop(params, friction) == loop
+    n_y, n_x, n_steps = qz.shape[0], qz.shape[1], drive.shape[0]
+    phases = [0, 5, 11]
+    reference = []
+    for phase in phases:
+        ex, ey, sl = np.zeros((n_y, n_x)), np.zeros((n_y, n_x)), np.zeros((n_y, n_x), np.uint8)
+        out = np.empty((n_steps, L.N_OUT))
+        advance_rigid(ex, ey, sl, phase, x, y, qz, entry, frac, params, friction, drive,
+                      np.empty((n_steps, n_y, L.N_OUT)), out)
+        reference.append((out, ex, ey, sl))
+    parallel, serial = KERNELS[loop]
+    n_p = len(phases)
+    for how in ("serial", "points", "rows"):
+        ex, ey = np.zeros((n_p, n_y, n_x)), np.zeros((n_p, n_y, n_x))
+        sl = np.zeros((n_p, n_y, n_x), np.uint8)
+        args = (ex, ey, sl, np.array(phases), np.tile(x, (n_p, 1)), np.tile(y, (n_p, 1)),
+                np.tile(qz, (n_p, 1, 1)), np.tile(entry, (n_p, 1)), np.tile(frac, (n_p, 1)),
+                np.tile(params, (n_p, 1)), friction, np.tile(drive, (n_p, 1, 1)))
+        row_out, out = np.empty((n_p, n_steps, n_y, L.N_OUT)), np.empty((n_p, n_steps, L.N_OUT))
+        if how == "serial":
+            serial(*args, row_out, out)
+        else:
+            items = rigid_points._items(n_p, n_y, per_row=how == "rows")
+            parallel(*args, items, 2, row_out, out)
+        for p, (r_out, r_ex, r_ey, r_sl) in enumerate(reference):
+            assert out[p].tobytes() == r_out.tobytes(), (how, p)
+            assert ex[p].tobytes() == r_ex.tobytes() and ey[p].tobytes() == r_ey.tobytes()
+            assert np.array_equal(sl[p], r_sl), (how, p)
+        assert np.any(out[:, :, L.O_FY] != 0.0)

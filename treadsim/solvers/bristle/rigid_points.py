@@ -1,0 +1,150 @@
+"""The rigid-carcass kernel calls of the bristle binding, and how they are scheduled.
+
+With a rigid carcass the rows of a point do not interact, nor do the points of a steady
+sweep (one contact pass flushes every bristle, so a point does not depend on the one
+before; ``steady.py``). The kernels of :mod:`treadsim_kernels.advance_points` take work
+items, a range of rows of one point each, that threads take one at a time; this module
+chooses the items:
+
+- ``points``: a batch of points, one item per point (:func:`run_points`): no barrier
+  inside a point, one kernel call for the batch;
+- ``rows``: one point whose call is large enough to pay for starting the threads, one
+  item per row (:func:`run_rows`);
+- ``serial``: the calling thread alone (one thread, or a small call).
+
+Every choice gives each point bitwise the same totals and state (the rows of a point are
+summed in the fixed order 0..n_y-1 after the items are done), so the choice is free to
+follow the size of the call. Like :mod:`.binding`, this module imports
+:mod:`treadsim_kernels`; nothing above the binding does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+from treadsim_kernels import layout as L
+from treadsim_kernels.advance_points import KERNELS, row_loop
+
+__all__ = ["PARALLEL_MIN_UPDATES", "BATCH_UPDATES", "PointRun", "schedule", "run_rows",
+           "run_points", "loop_of"]
+
+FloatArray = NDArray[np.float64]
+
+PARALLEL_MIN_UPDATES = 1_000_000
+"""A kernel call with fewer bristle updates (cells x steps) runs on the calling thread:
+threads that are woken for less work wait for each other longer than they save, the more
+so when another process keeps a core busy (issue 14)."""
+
+BATCH_UPDATES = 8_000_000
+"""Bristle updates of one batch of points at most (:func:`run_points`): one call of a few
+hundredths of a second on two threads for the constant-mu laws, a few tenths for mu(v),
+so that a signal is still honoured within ~0.5 s between calls (:mod:`treadsim.interrupts`)."""
+
+
+def loop_of(params: FloatArray, friction: FloatArray) -> str:
+    """The row loop (``coulomb``, ``isotropic`` or ``general``) of a packed point."""
+    return row_loop(params, friction)
+
+
+def schedule(n_points: int, n_rows: int, updates: int, threads: int | None = None) -> str:
+    """``points``, ``rows`` or ``serial`` for a call of ``n_points`` points of ``n_rows``
+    rows and ``updates`` bristle updates in all, on ``threads`` threads (default: Numba's
+    current count)."""
+    threads = numba.get_num_threads() if threads is None else threads
+    if threads < 2 or updates < PARALLEL_MIN_UPDATES:
+        return "serial"
+    if n_points >= 2 * threads:
+        return "points"
+    return "rows" if n_rows >= 2 * threads else "serial"
+
+
+def run_rows(ex: FloatArray, ey: FloatArray, sliding: NDArray[np.uint8], phase: int,
+             x: FloatArray, y: FloatArray, qz: FloatArray, entry: NDArray[np.int64],
+             entry_frac: FloatArray, params: FloatArray, friction: FloatArray,
+             drive: FloatArray, row_out: FloatArray, out: FloatArray) -> None:
+    """:func:`treadsim_kernels.advance_rigid`'s call (same arguments, one point), run on
+    the rows in parallel or serially as :func:`schedule` chooses."""
+    n_y, n_x = ex.shape
+    how = schedule(1, n_y, n_y * n_x * drive.shape[0])
+    _call(KERNELS[loop_of(params, friction)], how,
+          (ex[None], ey[None], sliding[None], np.array([phase], dtype=np.int64), x[None],
+           y[None], qz[None], entry[None], entry_frac[None], params[None], friction,
+           drive[None]), _items(1, n_y, per_row=how == "rows"), row_out[None], out[None])
+
+
+def _call(kernel, how: str, args: tuple, items: NDArray[np.int64], row_out: FloatArray,
+          out: FloatArray) -> None:
+    """``kernel(*args, items, n_workers, row_out, out)``: on the calling thread alone for
+    ``serial`` (Numba's thread count set to 1 for the call: no other thread is woken),
+    else on every thread."""
+    threads = numba.get_num_threads()
+    if how != "serial" and threads > 1:
+        kernel(*args, items, threads, row_out, out)
+        return
+    numba.set_num_threads(1)
+    try:
+        kernel(*args, items, 1, row_out, out)
+    finally:
+        numba.set_num_threads(threads)
+
+
+def _items(n_points: int, n_rows: int, per_row: bool) -> NDArray[np.int64]:
+    """Work items (n_items, 3) = (point, first row, end row): every row of every point
+    (``per_row``), else every point whole."""
+    if not per_row:
+        items = np.zeros((n_points, 3), dtype=np.int64)
+        items[:, 0], items[:, 2] = np.arange(n_points), n_rows
+        return items
+    items = np.zeros((n_points * n_rows, 3), dtype=np.int64)
+    items[:, 0] = np.repeat(np.arange(n_points), n_rows)
+    items[:, 1] = np.tile(np.arange(n_rows), n_points)
+    items[:, 2] = items[:, 1] + 1
+    return items
+
+
+@dataclass
+class PointRun:
+    """One point of a batch after :func:`run_points`: its totals ``out`` (n_steps, N_OUT),
+    its bristles ``ex``, ``ey``, ``sliding`` (n_y, n_x) and the phase after the steps, and
+    the power of each row in the last step [W] (``row_power``, (n_y,))."""
+
+    out: FloatArray
+    ex: FloatArray
+    ey: FloatArray
+    sliding: NDArray[np.uint8]
+    phase: int
+    row_power: FloatArray
+
+
+def run_points(grids: list, qz: list[FloatArray], params: list[FloatArray],
+               friction: FloatArray, phases: list[int], drives: list[FloatArray]
+               ) -> list[PointRun]:
+    """Run each point of a batch from undeformed bristles at its phase ``phases[p]`` over
+    its ``drives[p]`` (n_steps, N_DRIVE) (the same n_steps for all), one kernel call:
+    points in parallel (:func:`schedule`), else on the calling thread.
+
+    ``grids[p]`` (:class:`treadsim.grid.BristleGrid`, one shape (n_y, n_x) for all),
+    ``qz[p]`` (n_y, n_x) [Pa] and ``params[p]`` (N_PARAMS,) are the points' packed inputs;
+    ``friction`` their packed law (one law, one row loop). The caller bounds the batch
+    (:data:`BATCH_UPDATES`)."""
+    n_p = len(grids)
+    n_y, n_x = grids[0].n_y, grids[0].n_x
+    n_steps = drives[0].shape[0]
+    ex = np.zeros((n_p, n_y, n_x))
+    ey = np.zeros((n_p, n_y, n_x))
+    sliding = np.zeros((n_p, n_y, n_x), dtype=np.uint8)
+    args = (ex, ey, sliding, np.asarray(phases, dtype=np.int64),
+            np.stack([g.x for g in grids]), np.stack([g.y for g in grids]), np.stack(qz),
+            np.stack([g.entry for g in grids]).astype(np.int64),
+            np.stack([g.entry_frac for g in grids]), np.stack(params), friction,
+            np.ascontiguousarray(np.stack(drives)))
+    row_out = np.empty((n_p, n_steps, n_y, L.N_OUT))
+    out = np.empty((n_p, n_steps, L.N_OUT))
+    how = schedule(n_p, n_y, n_p * n_y * n_x * n_steps)
+    _call(KERNELS[loop_of(params[0], friction)], how, args,
+          _items(n_p, n_y, per_row=how == "rows"), row_out, out)
+    return [PointRun(out[p], ex[p], ey[p], sliding[p], (phases[p] + n_steps) % n_x,
+                     row_out[p, -1, :, L.O_POWER].copy()) for p in range(n_p)]

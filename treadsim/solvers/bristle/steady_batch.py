@@ -1,0 +1,112 @@
+"""Points of a steady sweep in parallel: the rigid carcass's one-pass points, batched.
+
+With a rigid carcass one contact pass flushes every bristle: the last step of a point's
+first pass and its check step do not depend on the bristles it started from, only on the
+ring-buffer phase it started at (the row loops' sums follow the buffer's runs). The serial
+driver (:func:`.steady.steady_state`) starts point p at the phase its predecessors left,
+``(p_0 + p (n_x + 1)) % n_x`` when each converged at its first pass (n_x steps and one
+check step) with a warm start, 0 without. :class:`PointBatch` runs the next points at
+those phases in one kernel call (:func:`.rigid_points.run_points`) and accepts them in
+order while they converge at their first pass; the first that does not (or that cannot be
+solved) is left to the serial driver, from the state the accepted points left, which then
+also takes the next 1, 2, 4, ... (at most 64) points after each further such point before
+batches resume (a chattering stretch of a sweep costs at most one wasted batch per
+doubling). Every accepted point is bitwise
+the serial driver's: the same totals, bristles, phase and row powers.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ...points import TestPoints
+from ...scenario_schema import Scenario, SteadyTest
+from ...slip_field import rolling_speed, slip_coefficients
+from .binding import BristleState, KernelSetup, StepTotals, drive_steps
+from .rigid_points import BATCH_UPDATES, PointRun, run_points
+
+__all__ = ["PointBatch", "batchable", "adopt"]
+
+
+def batchable(scenario: Scenario, pts: TestPoints, heated: bool) -> bool:
+    """True when the points of a steady test can run in batches: a rigid carcass, no
+    flash heating, slip ratios given (free rolling iterates point by point), more than
+    one thread, and two points fitting into one batch (:data:`BATCH_UPDATES`)."""
+    n_x, n_y = scenario.grid.nx, scenario.grid.ny
+    return (scenario.carcass.model != "elastic" and not heated and not pts.free_rolling
+            and pts.n_points > 1 and numba.get_num_threads() > 1
+            and 2 * n_y * n_x * (n_x + 1) <= BATCH_UPDATES)
+
+
+def adopt(state: BristleState, run: PointRun) -> None:
+    """Make ``state`` the bristles a batched point left (as the serial driver's)."""
+    state.ex, state.ey, state.sliding = run.ex.copy(), run.ey.copy(), run.sliding.copy()
+    state.phase = run.phase
+    state.row_power = run.row_power
+
+
+class PointBatch:
+    """Batches of the points of one steady test (module docstring); ``setup_of(fz)`` gives
+    the packed inputs of a point at load fz [N] (the driver's, with its grid cache)."""
+
+    def __init__(self, scenario: Scenario, test: SteadyTest, pts: TestPoints,
+                 setup_of) -> None:
+        self.scenario, self.test, self.pts, self.setup_of = scenario, test, pts, setup_of
+        n_x, n_y = scenario.grid.nx, scenario.grid.ny
+        self.cap = max(1, BATCH_UPDATES // (n_y * n_x * (n_x + 1)))
+        self.pause = 0      # points the serial driver takes before the next batch
+        self.backoff = 1    # the pause after the next rejected point
+
+    def run(self, first: int, state: BristleState) -> tuple[list, bool]:
+        """Solve points ``first, first + 1, ...`` as one batch from ``state`` (before the
+        driver's reset); the accepted ones in order as ``(PointOut, KernelSetup,
+        PointRun)``, and True when every point of the batch was accepted."""
+        from .steady import PointOut
+
+        if self.pause > 0:
+            self.pause -= 1
+            return [], False
+        sc, pts = self.scenario, self.pts
+        n_x = sc.grid.nx
+        warm = sc.steady_state.warm_start
+        phase = state.phase if warm else 0
+        todo = []
+        for p in range(first, min(pts.n_points, first + self.cap)):
+            setup = self.setup_of(float(pts.load[p]))
+            speed, alpha, kappa = float(pts.speed[p]), float(pts.slip_angle[p]), \
+                float(pts.slip_ratio[p])
+            v_r = rolling_speed(speed, alpha, kappa)
+            if setup.carcass is not None or setup.thermal is not None or not v_r > 0.0:
+                break
+            coeffs = slip_coefficients(sc.machine, sc.wheel, speed, alpha,
+                                       float(pts.camber[p]), self.test.path_curvature, v_r)
+            drive = drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin, setup.grid.dx / v_r,
+                                1.0, n_steps=n_x + 1)
+            todo.append((setup, kappa, coeffs, drive, phase))
+            phase = (phase + n_x + 1) % n_x if warm else 0
+        if len(todo) < 2:
+            return [], False
+        runs = run_points([t[0].grid for t in todo], [t[0].qz for t in todo],
+                          [t[0].params for t in todo], todo[0][0].friction,
+                          [t[4] for t in todo], [t[3] for t in todo])
+        accepted = []
+        for (setup, kappa, coeffs, _, _), run in zip(todo, runs, strict=True):
+            if not _converged(setup, run, n_x, sc.steady_state.tolerance):
+                break
+            accepted.append((PointOut(StepTotals(run.out[n_x].copy()), 1, True, kappa, coeffs),
+                             setup, run))
+        whole = len(accepted) == len(todo)
+        if whole:
+            self.backoff = 1
+        else:
+            self.pause, self.backoff = self.backoff, min(2 * self.backoff, 64)
+        return accepted, whole
+
+
+def _converged(setup: KernelSetup, run: PointRun, n_x: int, tolerance: float) -> bool:
+    """The serial driver's test after a first pass: the check step changes F_x, F_y by at
+    most ``tol mu(0) F_z`` and M_z by at most ``tol mu(0) F_z a``."""
+    scale = np.array([1.0, 1.0, 1.0 / setup.grid.a]) / (setup.mu0 * setup.fz)
+    last, check = StepTotals(run.out[n_x - 1]), StepTotals(run.out[n_x])
+    return bool(np.all(np.abs(check.forces - last.forces) * scale <= tolerance))
