@@ -25,7 +25,11 @@ QUICK_GRIDS = [(200, 50), (400, 100)]
 LAWS = ("coulomb", "exponential")
 SECTIONS = ("compile", "kernels", "thermal", "hardware", "closed-form", "end-to-end", "memory")
 QUICK_SECTIONS = ("kernels", "thermal", "hardware", "closed-form")
-DEFAULT_JSON = Path(__file__).resolve().parent / "results" / "latest.json"
+RESULTS = Path(__file__).resolve().parent / "results"
+DEFAULT_JSON = RESULTS / "local.json"
+"""Where a run writes its JSON unless ``--json`` says otherwise (untracked, .gitignore)."""
+LATEST_JSON = RESULTS / "latest.json"
+"""The committed results file: written only with ``--save-latest``."""
 BUDGETS = {  # seconds: one Numba call at 1 thread, one Numba measurement, one twin grid
     "full": {"call": 2.5, "measure": 6.0, "twin": 5.0},
     "quick": {"call": 0.8, "measure": 2.0, "twin": 1.5},
@@ -42,7 +46,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="reduced set in under a minute")
     p.add_argument("--json", type=Path, default=DEFAULT_JSON, metavar="PATH",
-                   help="results file (default benchmarks/results/latest.json)")
+                   help="results file (default benchmarks/results/local.json, untracked)")
+    p.add_argument("--save-latest", action="store_true",
+                   help="also write the committed benchmarks/results/latest.json")
+    p.add_argument("--contended", action="store_true",
+                   help="run the 91-point sweep of the issue (200 x 20) with the default "
+                        "threads and with --threads 1, idle and beside a bounded busy "
+                        "process (JSON key 'contended')")
     p.add_argument("--grids", type=lambda s: [_grid(g) for g in s.split(",")],
                    help="kernel grids, e.g. 200x50,400x100 (default: 4 grids; quick: 2)")
     p.add_argument("--laws", type=lambda s: s.split(","), default=list(LAWS),
@@ -79,6 +89,7 @@ def run(argv: list[str] | None = None) -> dict:
     tmp_obj = tempfile.TemporaryDirectory(prefix="treadsim-bench-")
     tmp = Path(tmp_obj.name)
     results: dict = {"schema": SCHEMA, "mode": args.mode, "json_path": str(args.json),
+                     "contended": None,
                      "sections": args.sections, "budgets_s": BUDGETS[args.mode], "notes": []}
     from . import end_to_end, machine
 
@@ -202,6 +213,12 @@ def run(argv: list[str] | None = None) -> dict:
     if "memory" in args.sections:
         print("memory: 1000 x 200 in a subprocess ...", file=sys.stderr, flush=True)
         results["memory"] = end_to_end.memory(tmp)
+    if args.contended:
+        from . import contended
+        print("contended: 91-point sweep, default vs --threads 1, idle and beside a busy "
+              "process ...", file=sys.stderr, flush=True)
+        results["contended"] = contended.measure(tmp, quick=args.quick)
+    results.update(_c_peer(kernels, args))
     results["targets"] = targets.evaluate(kernels)
     results["target_definitions"] = dict(targets.TARGETS)
     try:
@@ -231,10 +248,27 @@ def run(argv: list[str] | None = None) -> dict:
         else:
             os.environ["NUMBA_CACHE_DIR"] = saved
     results["runtime_s"] = time.perf_counter() - t_start
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(results, indent=1, default=_default) + "\n")
+    text = json.dumps(results, indent=1, default=_default) + "\n"
+    for path in {args.json, *((LATEST_JSON,) if args.save_latest else ())}:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
     tmp_obj.cleanup()
     return results
+
+
+def _c_peer(kernels: list[dict], args: argparse.Namespace) -> dict:
+    """The compiled-C peer's figures (``benchmarks/c_peer.py``, when present): the keys
+    ``c_updates_per_s`` and ``kernel_over_c``; both None when it is absent or fails."""
+    slots: dict = {"c_updates_per_s": None, "kernel_over_c": None}
+    try:
+        from . import c_peer
+    except ImportError:
+        return slots
+    try:
+        found = c_peer.measure(kernels, quick=args.quick)
+    except Exception as err:  # noqa: BLE001 - the peer is optional; say why it is missing
+        return {**slots, "c_peer_error": f"{type(err).__name__}: {err}"}
+    return {**slots, **found}
 
 
 def _export_kernels(rev: str, dest: Path) -> Path:

@@ -18,10 +18,35 @@ KERNEL_KEYS = {"kernel", "nx", "ny", "threads", "updates_per_s", "numpy_updates_
 
 
 @pytest.fixture(scope="module")
-def results(tmp_path_factory):
-    path = tmp_path_factory.mktemp("bench") / "tiny.json"
-    runner.run(["--grids", "16x4", "--sections", "kernels", "--json", str(path)])
-    return json.loads(path.read_text())
+def bench_run(tmp_path_factory):
+    """One quick run on a 16 x 4 grid (kernels only) for every test here: its JSON, the
+    path it was written to and the stand-in for the committed latest.json."""
+    folder = tmp_path_factory.mktemp("bench")
+    path, latest = folder / "tiny.json", folder / "latest.json"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(runner, "LATEST_JSON", latest)
+        runner.run(["--quick", "--grids", "16x4", "--sections", "kernels", "--json",
+                    str(path)])
+    return json.loads(path.read_text()), path, latest
+
+
+@pytest.fixture(scope="module")
+def results(bench_run):
+    return bench_run[0]
+
+
+def test_the_committed_results_are_written_only_on_request(bench_run):
+    _, path, latest = bench_run
+    assert path.exists() and not latest.exists()
+    args = runner.parse_args([])
+    assert args.json == runner.DEFAULT_JSON and args.json.name == "local.json"
+    assert not args.save_latest and runner.parse_args(["--save-latest"]).save_latest
+
+
+def test_new_slots_are_present(results):
+    assert results["mode"] == "quick"
+    assert results["contended"] is None                 # --contended not given
+    assert {"c_updates_per_s", "kernel_over_c"} <= set(results)
 
 
 def test_top_level_schema(results):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from solvers.test_reproducible import assert_bitwise_equal
 from treadsim_kernels import advance_rigid
 from treadsim_kernels import layout as L
 from treadsim_kernels.advance_points import KERNELS, row_loop
@@ -18,8 +19,6 @@ from treadsim_kernels.advance_points import KERNELS, row_loop
 import treadsim
 from treadsim.solvers.bristle import rigid_points, steady_batch
 from treadsim.validation.builders import COULOMB, EXPONENTIAL, scenario_text
-
-from .test_reproducible import assert_bitwise_equal
 
 SWEEP = ('[[test]]\nname = "sweep"\nspeed = "3.7 km/h"\nload = "65 N"\nslip_ratio = 0.0\n'
          'slip_angle = { start = "0 deg", stop = "40 deg", num = 9 }\nfields = true\n')
@@ -113,20 +112,17 @@ def test_kernels_equal_advance_rigid_on_a_small_grid(loop):
         advance_rigid(ex, ey, sl, phase, x, y, qz, entry, frac, params, friction, drive,
                       np.empty((n_steps, n_y, L.N_OUT)), out)
         reference.append((out, ex, ey, sl))
-    parallel, serial = KERNELS[loop]
+    kernel = KERNELS[loop]
     n_p = len(phases)
-    for how in ("serial", "points", "rows"):
+    for how, workers in (("serial", 1), ("points", 2), ("rows", 2)):
         ex, ey = np.zeros((n_p, n_y, n_x)), np.zeros((n_p, n_y, n_x))
         sl = np.zeros((n_p, n_y, n_x), np.uint8)
         args = (ex, ey, sl, np.array(phases), np.tile(x, (n_p, 1)), np.tile(y, (n_p, 1)),
                 np.tile(qz, (n_p, 1, 1)), np.tile(entry, (n_p, 1)), np.tile(frac, (n_p, 1)),
                 np.tile(params, (n_p, 1)), friction, np.tile(drive, (n_p, 1, 1)))
         row_out, out = np.empty((n_p, n_steps, n_y, L.N_OUT)), np.empty((n_p, n_steps, L.N_OUT))
-        if how == "serial":
-            serial(*args, row_out, out)
-        else:
-            items = rigid_points._items(n_p, n_y, per_row=how == "rows")
-            parallel(*args, items, 2, row_out, out)
+        kernel(*args, rigid_points._items(n_p, n_y, per_row=how == "rows"), workers, row_out,
+               out)
         for p, (r_out, r_ex, r_ey, r_sl) in enumerate(reference):
             assert out[p].tobytes() == r_out.tobytes(), (how, p)
             assert ex[p].tobytes() == r_ex.tobytes() and ey[p].tobytes() == r_ey.tobytes()
