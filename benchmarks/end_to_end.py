@@ -88,6 +88,17 @@ def compile_times(tmp: Path) -> dict:
         res[label] = json.loads(r["stdout"].strip().splitlines()[-1])
         res[label]["process_wall_s"] = r["wall_s"]
     res["cache_dir"] = "fresh temporary NUMBA_CACHE_DIR (cold), the same again (cached)"
+    # what a coulomb scenario compiles (one row loop), in its own empty cache
+    kind_cache = tmp / "cache-compile-coulomb"
+    for label in ("cold", "cached"):
+        r = run_child([sys.executable, "-m", "benchmarks.compile_child", "rigid-coulomb"],
+                      kind_cache)
+        key = f"scenario_coulomb_{label}"
+        if r["returncode"] != 0:
+            res[key] = {"error": r["stderr"][-500:]}
+            continue
+        res[key] = json.loads(r["stdout"].strip().splitlines()[-1])
+        res[key]["process_wall_s"] = r["wall_s"]
     return res
 
 

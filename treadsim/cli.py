@@ -122,7 +122,11 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--overwrite", action="store_true",
                      help="replace an existing output and its plots")
     run.add_argument("--threads", type=int, default=None,
-                     help="threads for the numerical kernels (default: all cores)")
+                     help="threads for the numerical kernels (default: all cores; the "
+                          "points of a steady sweep with a rigid carcass run in parallel, "
+                          "a large single point its rows, and small kernel calls stay on "
+                          "one thread, so the default is not slower than 1 on a busy "
+                          "machine)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
 
