@@ -33,18 +33,17 @@ def _scenario(friction: str, tread_extra: str = "", steady: str | None = None):
 
 
 CASES = {
-    "coulomb": (COULOMB, ""),
-    "isotropic": (EXPONENTIAL, "loss_factor = 0.3\nloss_frequency = \"10 Hz\""),
-    "general": (COULOMB, "kx_over_ky = 0.7"),
-    "chatter": (EXPONENTIAL, ""),        # undamped falling friction: some points chatter
+    "coulomb": (COULOMB, "", None),
+    "isotropic": (EXPONENTIAL, "loss_factor = 0.3\nloss_frequency = \"10 Hz\"", None),
+    "general": (COULOMB, "kx_over_ky = 0.7", None),
 }
 
 
 @pytest.mark.parametrize("how", ["points", "rows", "serial"])
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_each_schedule_is_bitwise_the_serial_driver(case, how, monkeypatch):
-    friction, extra = CASES[case]
-    scenario = _scenario(friction, extra)
+    friction, extra, steady = CASES[case]
+    scenario = _scenario(friction, extra, steady)
     serial = treadsim.solve(scenario, threads=1, quiet=True)
     monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: how)
     calls = []
@@ -54,8 +53,27 @@ def test_each_schedule_is_bitwise_the_serial_driver(case, how, monkeypatch):
     batched = treadsim.solve(scenario, threads=2, quiet=True)
     assert calls and max(calls) >= 2, "no batch ran"
     assert_bitwise_equal(serial, batched, f"{case}, {how}")
-    if case == "chatter":       # the fallback to the serial driver was taken
-        assert serial.tests[0].passes.max() > 1
+
+
+@pytest.mark.parametrize("warm", ["true", "false"])
+def test_points_left_to_the_serial_driver_keep_its_bits(warm, monkeypatch):
+    """Points a batch does not accept (here: every third one it checks, as if it had not
+    converged at its first pass) are solved by the serial driver from the state the
+    accepted ones left; the sweep stays bitwise the serial one."""
+    scenario = _scenario(COULOMB, "", steady=f"warm_start = {warm}")
+    serial = treadsim.solve(scenario, threads=1, quiet=True)
+    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: "points")
+    checked = []
+    converged = steady_batch._converged
+
+    def every_third_rejected(*args):
+        checked.append(1)
+        return len(checked) % 3 != 0 and converged(*args)
+
+    monkeypatch.setattr(steady_batch, "_converged", every_third_rejected)
+    batched = treadsim.solve(scenario, threads=2, quiet=True)
+    assert len(checked) >= 6
+    assert_bitwise_equal(serial, batched, f"warm_start = {warm}, rejected points")
 
 
 def test_cold_start_points_are_bitwise_the_serial_driver(monkeypatch):
