@@ -9,6 +9,9 @@ grids too.
 
 from __future__ import annotations
 
+import os
+import signal
+
 import numpy as np
 import pytest
 from solvers.test_reproducible import assert_bitwise_equal
@@ -17,6 +20,8 @@ from treadsim_kernels import layout as L
 from treadsim_kernels.advance_points import KERNELS, row_loop
 
 import treadsim
+from treadsim import interrupts
+from treadsim.result import Status
 from treadsim.solvers.bristle import rigid_points, steady_batch
 from treadsim.validation.builders import COULOMB, EXPONENTIAL, scenario_text
 
@@ -146,3 +151,30 @@ def test_kernels_equal_advance_rigid_on_a_small_grid(loop):
             assert ex[p].tobytes() == r_ex.tobytes() and ey[p].tobytes() == r_ey.tobytes()
             assert np.array_equal(sl[p], r_sl), (how, p)
         assert np.any(out[:, :, L.O_FY] != 0.0)
+
+
+def test_a_signal_during_a_batch_stops_after_it(monkeypatch):
+    """SIGINT while the second batch runs: that batch finishes (the signal waits for the
+    kernel call), the sweep stops with the points of both batches, which are the serial
+    sweep's."""
+    scenario = _scenario(COULOMB, "")
+    serial = treadsim.solve(scenario, threads=1, quiet=True).tests[0]
+    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: "points")
+    monkeypatch.setattr(rigid_points, "BATCH_UPDATES", 3 * 5 * 24 * 25)
+    monkeypatch.setattr(steady_batch, "BATCH_UPDATES", 3 * 5 * 24 * 25)   # 3 per batch
+    sizes = []
+    run = steady_batch.run_points
+
+    def signalled(*args):
+        sizes.append(len(args[0]))
+        if len(sizes) == 2:
+            os.kill(os.getpid(), signal.SIGINT)
+        return run(*args)
+
+    monkeypatch.setattr(steady_batch, "run_points", signalled)
+    with interrupts.handling():
+        stopped = treadsim.solve(scenario, threads=2, quiet=True).tests[0]
+    assert sizes == [3, 3]
+    assert stopped.status == Status.INTERRUPTED
+    assert len(stopped.fy) == 6
+    assert stopped.fy.tobytes() == serial.fy[:6].tobytes()

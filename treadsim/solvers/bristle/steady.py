@@ -141,13 +141,13 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
     try:
         while done < n:
             if batch is not None:
-                with deferred():
+                with deferred():            # a signal waits for the batch's points
                     accepted, whole = batch.run(done, state)
-                for out, setup, run in accepted:
-                    adopt(state, run)
-                    half[done] = setup.grid.a
-                    finish(done, out, setup)
-                    done += 1
+                    for out, setup, run in accepted:
+                        adopt(state, run)
+                        half[done] = setup.grid.a
+                        finish(done, out, setup)
+                        done += 1
                 if whole:
                     continue
                 if done >= n:
