@@ -1,4 +1,6 @@
-"""The bristle solver's binding to :mod:`treadsim_kernels`: the only module that imports it.
+"""The bristle solver's binding to :mod:`treadsim_kernels`: with its part
+:mod:`.rigid_points` (the rigid kernels' calls and their scheduling), the only module that
+imports it.
 
 It packs plain float64 arrays in the kernels' layouts (``treadsim_kernels.layout``:
 material ``params``, the friction law, an elastic carcass, the per-step ``drive``),

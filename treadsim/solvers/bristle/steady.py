@@ -4,7 +4,9 @@ Each operating point of a sweep runs contact passes of the bristle grid (rigid o
 elastic carcass) until one more step leaves the forces unchanged (:func:`steady_state`,
 ``docs/physics.md``); a freely rolling wheel takes the slip ratio at which F_x vanishes
 (secant iteration, :func:`free_rolling`). Points are solved in order, each starting from
-the previous one's bristles (``steady_state.warm_start``). Stick/slip that alternates
+the previous one's bristles (``steady_state.warm_start``); with a rigid carcass and given
+slip ratios the next points run in batches, in parallel, with the same bits
+(:mod:`.steady_batch`). Stick/slip that alternates
 along a row signals chatter (:func:`stick_slip_alternations`): the test's status is then
 ``ill-posed`` (unless a point failed or the run was interrupted, which rank above it) and
 its message says which damping would make it well posed (:func:`chatter_note`).
