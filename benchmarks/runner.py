@@ -121,13 +121,14 @@ def run(argv: list[str] | None = None) -> dict:
         results["compile"] = end_to_end.compile_times(tmp)
         cache = tmp / "cache-compile"
         kind = "load from the cache the compile section wrote"
-    else:
-        cache = tmp / "cache-main"
+    else:   # the kernels' own cache, kept between runs: --quick does not compile again
+        cache = None
+        kind = "the kernels' own cache (kept between runs; compiles on its first use)"
     saved = os.environ.get("NUMBA_CACHE_DIR")
-    if fresh:
-        os.environ["NUMBA_CACHE_DIR"] = str(cache)
-    else:
+    if not fresh:
         kind = "numba was already imported: its cache settings as they were"
+    elif cache is not None:
+        os.environ["NUMBA_CACHE_DIR"] = str(cache)
     # numba is imported from here on, with that cache directory
     from . import closed_form_bench, hardware, kernel_bench, targets
     from .problem import make_problem, well_posedness_margin
