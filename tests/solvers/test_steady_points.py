@@ -61,24 +61,24 @@ def test_each_schedule_is_bitwise_the_serial_driver(case, how, monkeypatch):
 
 
 @pytest.mark.parametrize("warm", ["true", "false"])
-def test_points_left_to_the_serial_driver_keep_its_bits(warm, monkeypatch):
-    """Points a batch does not accept (here: every third one it checks, as if it had not
-    converged at its first pass) are solved by the serial driver from the state the
-    accepted ones left; the sweep stays bitwise the serial one."""
-    scenario = _scenario(COULOMB, "", steady=f"warm_start = {warm}")
+def test_points_that_need_more_passes_keep_the_serial_bits(warm, monkeypatch):
+    """A rigid point converges at its first pass (its check step repeats the last step
+    bitwise); with a tolerance below zero none does, so every batch is cut at its first
+    point, which goes on with more passes, and the serial driver takes over for 1, 2, 4
+    points in turn; the sweep stays bitwise the serial one."""
+    scenario = _scenario(COULOMB, "", steady=f"warm_start = {warm}\nmax_passes = 2")
+    steady = scenario.steady_state.model_copy(update={"tolerance": -1.0})
+    scenario = scenario.model_copy(update={"steady_state": steady})
     serial = treadsim.solve(scenario, threads=1, quiet=True)
+    assert set(serial.tests[0].passes) == {2}
     monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: "points")
-    checked = []
-    converged = steady_batch._converged
-
-    def every_third_rejected(*args):
-        checked.append(1)
-        return len(checked) % 3 != 0 and converged(*args)
-
-    monkeypatch.setattr(steady_batch, "_converged", every_third_rejected)
+    calls = []
+    run = steady_batch.run_points
+    monkeypatch.setattr(steady_batch, "run_points",
+                        lambda *a: calls.append(len(a[0])) or run(*a))
     batched = treadsim.solve(scenario, threads=2, quiet=True)
-    assert len(checked) >= 6
-    assert_bitwise_equal(serial, batched, f"warm_start = {warm}, rejected points")
+    assert len(calls) >= 2, "no batch ran after a rejection"
+    assert_bitwise_equal(serial, batched, f"warm_start = {warm}, more passes")
 
 
 def test_cold_start_points_are_bitwise_the_serial_driver(monkeypatch):

@@ -144,16 +144,24 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
         while done < n:
             if batch is not None:
                 with deferred():            # a signal waits for the batch's points
-                    accepted, whole = batch.run(done, state)
-                    for out, setup, run in accepted:
-                        adopt(state, run)
-                        half[done] = setup.grid.a
-                        finish(done, out, setup)
+                    whole = True
+                    for point in batch.run(done, state):
+                        adopt(state, point.run)
+                        half[done] = point.setup.grid.a
+                        out = steady_state(state, point.setup, point.coeffs, point.dt,
+                                           scenario.steady_state.max_passes,
+                                           scenario.steady_state.tolerance, point.kappa,
+                                           first=point.run.out)
+                        finish(done, out, point.setup)
                         done += 1
-                if whole:
+                        if out.passes > 1:      # the next points' phases were guessed wrong
+                            batch.rejected()
+                            whole = False
+                            break
+                    else:
+                        whole = batch.last_whole
+                if whole or done >= n:
                     continue
-                if done >= n:
-                    break
             p = done
             setup = _steady_setup(scenario, float(pts.load[p]), grids)
             if not scenario.steady_state.warm_start:
@@ -276,13 +284,18 @@ def _point(scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
 
 
 def steady_state(state: BristleState, setup: KernelSetup, coeffs: SlipCoefficients, dt: float,
-                 max_passes: int, tolerance: float, kappa: float) -> PointOut:
+                 max_passes: int, tolerance: float, kappa: float,
+                 first: FloatArray | None = None) -> PointOut:
     """Run contact passes until one more step leaves the forces unchanged.
 
     The steady state of the Courant-1 scheme is a fixed point of a single step: after each
     pass (n_x steps) one check step is taken, and the point has converged when it changes
     F_x, F_y by at most ``tol mu(0) F_z`` and M_z by at most ``tol mu(0) F_z a``. With a
     rigid carcass one pass flushes every bristle, so one pass (plus the check step) is exact.
+
+    ``first`` (rigid carcass): the totals (n_x + 1, N_OUT) of the first pass and its check
+    step, already run (a batch, :mod:`.steady_batch`), with ``state`` the bristles after
+    them; further passes, if needed, run here.
     """
     g = setup.grid
     drive = drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin, dt, 1.0, n_steps=g.n_x)
@@ -293,6 +306,12 @@ def steady_state(state: BristleState, setup: KernelSetup, coeffs: SlipCoefficien
     elastic = setup.carcass is not None
     prev = None
     for p in range(1, max_passes + 1):
+        if p == 1 and first is not None and not elastic:
+            out = StepTotals(first[:g.n_x])
+            check = StepTotals(first[g.n_x:])[-1]
+            if np.all(np.abs(check.forces - out[-1].forces) * scale <= tolerance):
+                return PointOut(check, p, True, kappa, coeffs)
+            continue
         out = StepTotals(run_kernel(state, setup, drive))
         if elastic:
             check, prev = out[-1], (out[-1] if prev is None else prev)

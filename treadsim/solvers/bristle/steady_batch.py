@@ -6,27 +6,30 @@ ring-buffer phase it started at (the row loops' sums follow the buffer's runs). 
 driver (:func:`.steady.steady_state`) starts point p at the phase its predecessors left,
 ``(p_0 + p (n_x + 1)) % n_x`` when each converged at its first pass (n_x steps and one
 check step) with a warm start, 0 without. :class:`PointBatch` runs the next points at
-those phases in one kernel call (:func:`.rigid_points.run_points`) and accepts them in
-order while they converge at their first pass; the first that does not (or that cannot be
-solved) is left to the serial driver, from the state the accepted points left, which then
-also takes the next 1, 2, 4, ... (at most 64) points after each further such point before
-batches resume (a chattering stretch of a sweep costs at most one wasted batch per
-doubling). Every accepted point is bitwise
+those phases in one kernel call (:func:`.rigid_points.run_points`); the driver hands each
+first pass to :func:`.steady.steady_state` (``first``) in order and keeps the points while
+they converge at their first pass. The first that does not goes on with further passes
+from the bristles its first pass left, as in the serial driver; the batch's later points
+are dropped (their phases were guessed from one pass each), and the serial driver takes
+the next 1, 2, 4, ... (at most 64) points after each further such point before batches
+resume (a chattering stretch of a sweep wastes at most one batch per doubling). A point
+that cannot be solved (no rolling speed) ends a batch before it. Every point is bitwise
 the serial driver's: the same totals, bristles, phase and row powers.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numba
-import numpy as np
 
 from ...points import TestPoints
 from ...scenario_schema import Scenario, SteadyTest
-from ...slip_field import rolling_speed, slip_coefficients
-from .binding import BristleState, KernelSetup, StepTotals, drive_steps
+from ...slip_field import SlipCoefficients, rolling_speed, slip_coefficients
+from .binding import BristleState, KernelSetup, drive_steps
 from .rigid_points import BATCH_UPDATES, PointRun, run_points
 
-__all__ = ["PointBatch", "batchable", "adopt"]
+__all__ = ["PointBatch", "BatchPoint", "batchable", "adopt"]
 
 
 def batchable(scenario: Scenario, pts: TestPoints, heated: bool) -> bool:
@@ -57,22 +60,28 @@ class PointBatch:
         self.cap = max(1, BATCH_UPDATES // (n_y * n_x * (n_x + 1)))
         self.pause = 0      # points the serial driver takes before the next batch
         self.backoff = 1    # the pause after the next rejected point
+        self.last_whole = False
+        self.after_rejection = False
 
-    def run(self, first: int, state: BristleState) -> tuple[list, bool]:
-        """Solve points ``first, first + 1, ...`` as one batch from ``state`` (before the
-        driver's reset); the accepted ones in order as ``(PointOut, KernelSetup,
-        PointRun)``, and True when every point of the batch was accepted."""
-        from .steady import PointOut
-
+    def run(self, first: int, state: BristleState) -> list[BatchPoint]:
+        """Run the first pass and check step of points ``first, first + 1, ...`` as one
+        batch from ``state`` (before the driver's reset), in order; [] when no batch runs
+        now (the serial driver takes point ``first``). :attr:`last_whole` says whether the
+        batch reached the next point the serial driver has to take."""
+        self.last_whole = False
         if self.pause > 0:
             self.pause -= 1
-            return [], False
+            return []
+        if not self.after_rejection:        # the last batch was kept whole
+            self.backoff = 1
+        self.after_rejection = False
         sc, pts = self.scenario, self.pts
         n_x = sc.grid.nx
         warm = sc.steady_state.warm_start
         phase = state.phase if warm else 0
-        todo = []
-        for p in range(first, min(pts.n_points, first + self.cap)):
+        todo: list[tuple] = []
+        stop = min(pts.n_points, first + self.cap)
+        for p in range(first, stop):
             setup = self.setup_of(float(pts.load[p]))
             speed, alpha, kappa = float(pts.speed[p]), float(pts.slip_angle[p]), \
                 float(pts.slip_ratio[p])
@@ -81,32 +90,34 @@ class PointBatch:
                 break
             coeffs = slip_coefficients(sc.machine, sc.wheel, speed, alpha,
                                        float(pts.camber[p]), self.test.path_curvature, v_r)
-            drive = drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin, setup.grid.dx / v_r,
-                                1.0, n_steps=n_x + 1)
-            todo.append((setup, kappa, coeffs, drive, phase))
+            dt = setup.grid.dx / v_r
+            drive = drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin, dt, 1.0,
+                                n_steps=n_x + 1)
+            todo.append((setup, kappa, coeffs, dt, drive, phase))
             phase = (phase + n_x + 1) % n_x if warm else 0
         if len(todo) < 2:
-            return [], False
+            return []
+        self.last_whole = len(todo) == stop - first
         runs = run_points([t[0].grid for t in todo], [t[0].qz for t in todo],
                           [t[0].params for t in todo], todo[0][0].friction,
-                          [t[4] for t in todo], [t[3] for t in todo])
-        accepted = []
-        for (setup, kappa, coeffs, _, _), run in zip(todo, runs, strict=True):
-            if not _converged(setup, run, n_x, sc.steady_state.tolerance):
-                break
-            accepted.append((PointOut(StepTotals(run.out[n_x].copy()), 1, True, kappa, coeffs),
-                             setup, run))
-        whole = len(accepted) == len(todo)
-        if whole:
-            self.backoff = 1
-        else:
-            self.pause, self.backoff = self.backoff, min(2 * self.backoff, 64)
-        return accepted, whole
+                          [t[5] for t in todo], [t[4] for t in todo])
+        return [BatchPoint(setup, kappa, coeffs, dt, run)
+                for (setup, kappa, coeffs, dt, _, _), run in zip(todo, runs, strict=True)]
+
+    def rejected(self) -> None:
+        """A point of the last batch needed more than one pass: the serial driver takes
+        the next 1, 2, 4, ... (at most 64) points before the next batch."""
+        self.pause, self.backoff = self.backoff, min(2 * self.backoff, 64)
+        self.after_rejection = True
 
 
-def _converged(setup: KernelSetup, run: PointRun, n_x: int, tolerance: float) -> bool:
-    """The serial driver's test after a first pass: the check step changes F_x, F_y by at
-    most ``tol mu(0) F_z`` and M_z by at most ``tol mu(0) F_z a``."""
-    scale = np.array([1.0, 1.0, 1.0 / setup.grid.a]) / (setup.mu0 * setup.fz)
-    last, check = StepTotals(run.out[n_x - 1]), StepTotals(run.out[n_x])
-    return bool(np.all(np.abs(check.forces - last.forces) * scale <= tolerance))
+@dataclass
+class BatchPoint:
+    """A point of a batch: its packed inputs, slip ratio, slip field, time step [s] and
+    its first pass with the check step (:class:`.rigid_points.PointRun`)."""
+
+    setup: KernelSetup
+    kappa: float
+    coeffs: SlipCoefficients
+    dt: float
+    run: PointRun
