@@ -32,7 +32,7 @@ LATEST_JSON = RESULTS / "latest.json"
 """The committed results file: written only with ``--save-latest``."""
 BUDGETS = {  # seconds: one Numba call at 1 thread, one Numba measurement, one twin grid
     "full": {"call": 2.5, "measure": 6.0, "twin": 5.0},
-    "quick": {"call": 0.8, "measure": 2.0, "twin": 1.5},
+    "quick": {"call": 0.6, "measure": 1.5, "twin": 1.0},
 }
 SCHEMA = "treadsim-benchmarks/1"
 
