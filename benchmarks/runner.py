@@ -26,10 +26,14 @@ LAWS = ("coulomb", "exponential")
 SECTIONS = ("compile", "kernels", "thermal", "hardware", "closed-form", "end-to-end", "memory",
             "study")
 QUICK_SECTIONS = ("kernels", "thermal", "hardware", "closed-form")
-DEFAULT_JSON = Path(__file__).resolve().parent / "results" / "latest.json"
+RESULTS = Path(__file__).resolve().parent / "results"
+DEFAULT_JSON = RESULTS / "local.json"
+"""Where a run writes its JSON unless ``--json`` says otherwise (untracked, .gitignore)."""
+LATEST_JSON = RESULTS / "latest.json"
+"""The committed results file: written only with ``--save-latest``."""
 BUDGETS = {  # seconds: one Numba call at 1 thread, one Numba measurement, one twin grid
     "full": {"call": 2.5, "measure": 6.0, "twin": 5.0},
-    "quick": {"call": 0.8, "measure": 2.0, "twin": 1.5},
+    "quick": {"call": 0.6, "measure": 1.5, "twin": 1.0},
 }
 SCHEMA = "treadsim-benchmarks/1"
 
@@ -43,7 +47,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="reduced set in under a minute")
     p.add_argument("--json", type=Path, default=DEFAULT_JSON, metavar="PATH",
-                   help="results file (default benchmarks/results/latest.json)")
+                   help="results file (default benchmarks/results/local.json, untracked)")
+    p.add_argument("--save-latest", action="store_true",
+                   help="also write the committed benchmarks/results/latest.json")
+    p.add_argument("--contended", action="store_true",
+                   help="run the 91-point sweep of the issue (200 x 20) with the default "
+                        "threads and with --threads 1, idle and beside a bounded busy "
+                        "process (JSON key 'contended')")
     p.add_argument("--grids", type=lambda s: [_grid(g) for g in s.split(",")],
                    help="kernel grids, e.g. 200x50,400x100 (default: 4 grids; quick: 2)")
     p.add_argument("--laws", type=lambda s: s.split(","), default=list(LAWS),
@@ -80,6 +90,7 @@ def run(argv: list[str] | None = None) -> dict:
     tmp_obj = tempfile.TemporaryDirectory(prefix="treadsim-bench-")
     tmp = Path(tmp_obj.name)
     results: dict = {"schema": SCHEMA, "mode": args.mode, "json_path": str(args.json),
+                     "contended": None,
                      "sections": args.sections, "budgets_s": BUDGETS[args.mode], "notes": []}
     from . import end_to_end, machine
 
@@ -111,13 +122,14 @@ def run(argv: list[str] | None = None) -> dict:
         results["compile"] = end_to_end.compile_times(tmp)
         cache = tmp / "cache-compile"
         kind = "load from the cache the compile section wrote"
-    else:
-        cache = tmp / "cache-main"
+    else:   # the kernels' own cache, kept between runs: --quick does not compile again
+        cache = None
+        kind = "the kernels' own cache (kept between runs; compiles on its first use)"
     saved = os.environ.get("NUMBA_CACHE_DIR")
-    if fresh:
-        os.environ["NUMBA_CACHE_DIR"] = str(cache)
-    else:
+    if not fresh:
         kind = "numba was already imported: its cache settings as they were"
+    elif cache is not None:
+        os.environ["NUMBA_CACHE_DIR"] = str(cache)
     # numba is imported from here on, with that cache directory
     from . import closed_form_bench, hardware, kernel_bench, targets
     from .problem import make_problem, well_posedness_margin
@@ -193,6 +205,8 @@ def run(argv: list[str] | None = None) -> dict:
                        "slide_minimal": hardware.SLIDE_MINIMAL,
                        "reasoning": "benchmarks/hardware.py (module docstring)"},
         }
+    results.setdefault("c_updates_per_s", None)   # filled by the compiled-C peer
+    results.setdefault("kernel_over_c", None)
     if "kernels" in args.sections:          # the compiled-C peer (benchmarks/c_peer.py)
         from .c_peer import add_to_results
         add_to_results(results, args.quick, args.grids)
@@ -209,6 +223,11 @@ def run(argv: list[str] | None = None) -> dict:
     if "study" in args.sections:
         from .study_bench import study_section
         results["study"] = study_section(args.quick)
+    if args.contended:
+        from . import contended
+        print("contended: 91-point sweep, default vs --threads 1, idle and beside a busy "
+              "process ...", file=sys.stderr, flush=True)
+        results["contended"] = contended.measure(tmp, quick=args.quick)
     results["targets"] = targets.evaluate(kernels)
     results["target_definitions"] = dict(targets.TARGETS)
     try:
@@ -238,8 +257,10 @@ def run(argv: list[str] | None = None) -> dict:
         else:
             os.environ["NUMBA_CACHE_DIR"] = saved
     results["runtime_s"] = time.perf_counter() - t_start
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(results, indent=1, default=_default) + "\n")
+    text = json.dumps(results, indent=1, default=_default) + "\n"
+    for path in {args.json, *((LATEST_JSON,) if args.save_latest else ())}:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
     tmp_obj.cleanup()
     return results
 

@@ -4,7 +4,9 @@ Each operating point of a sweep runs contact passes of the bristle grid (rigid o
 elastic carcass) until one more step leaves the forces unchanged (:func:`steady_state`,
 ``docs/physics.md``); a freely rolling wheel takes the slip ratio at which F_x vanishes
 (secant iteration, :func:`free_rolling`). Points are solved in order, each starting from
-the previous one's bristles (``steady_state.warm_start``). Stick/slip that alternates
+the previous one's bristles (``steady_state.warm_start``); with a rigid carcass and given
+slip ratios the next points run in batches, in parallel, with the same bits
+(:mod:`.steady_batch`). Stick/slip that alternates
 along a row signals chatter (:func:`stick_slip_alternations`): the test's status is then
 ``ill-posed`` (unless a point failed or the run was interrupted, which rank above it) and
 its message says which damping would make it well posed (:func:`chatter_note`).
@@ -26,6 +28,7 @@ from numpy.typing import NDArray
 
 from ...carcass import CarcassParameters, carcass_parameters
 from ...grid import BristleGrid
+from ...interrupts import deferred
 from ...points import TestPoints, steady_points
 from ...result import CHATTER_ALTERNATIONS, Status, TestKind, TestResult, worst_status
 from ...scenario_schema import Scenario, SteadyTest
@@ -44,6 +47,7 @@ from .binding import (
     thermal_steps,
 )
 from .fields import FieldStore
+from .steady_batch import PointBatch, adopt, batchable
 from .tread_heat import abrasion, test_heat, with_programme
 
 __all__ = ["MAX_ALTERNATIONS", "FX_TOLERANCE", "MAX_FREE_ITER", "PointOut", "solve_steady",
@@ -108,8 +112,57 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
     chatter = np.zeros(n, dtype=np.int64)
     done = 0
     status = Status.SUCCESS
+
+    def finish(p: int, out: PointOut, setup: KernelSetup) -> None:
+        """Collect point p's outputs from ``out`` and the bristles it left in ``state``."""
+        if scenario.wear is not None and out.converged:
+            cols["abrasion"][p], cols["abrasion_mass"][p] = abrasion(
+                scenario, state, float(out.totals.power), setup.grid.dx /
+                rolling_speed(float(pts.speed[p]), float(pts.slip_angle[p]),
+                              out.slip_ratio), setup.grid.cell_area, setup.grid.dx)
+        cols["fx"][p], cols["fy"][p], cols["mz"][p] = out.totals.forces
+        cols["stick"][p] = out.totals.stick_share
+        cols["power"][p] = out.totals.power
+        steps = state.carcass_steps
+        if steps is not None:
+            cols["u"][p], cols["v"][p] = steady_shifts(
+                carcass_parameters(scenario, setup.grid.a), out.totals)
+            cols["psi"][p] = steps.psi[-1]
+        kappa[p], passes[p], converged[p] = out.slip_ratio, out.passes, out.converged
+        if not out.converged:
+            messages.append(f"point {p}: {out.message}")
+        chatter[p] = stick_slip_alternations(state, setup)
+        if fields is not None:
+            fields.store(p, state, setup, out.coeffs, dt=setup.grid.dx / rolling_speed(
+                float(pts.speed[p]), float(pts.slip_angle[p]), out.slip_ratio))
+        if progress:
+            progress(1)
+
+    batch = (PointBatch(scenario, test, pts, lambda fz: _steady_setup(scenario, fz, grids))
+             if batchable(scenario, pts, heat is not None) else None)
     try:
-        for p in range(n):
+        while done < n:
+            if batch is not None:
+                with deferred():            # a signal waits for the batch's points
+                    whole = True
+                    for point in batch.run(done, state):
+                        adopt(state, point.run)
+                        half[done] = point.setup.grid.a
+                        out = steady_state(state, point.setup, point.coeffs, point.dt,
+                                           scenario.steady_state.max_passes,
+                                           scenario.steady_state.tolerance, point.kappa,
+                                           first=point.run.out)
+                        finish(done, out, point.setup)
+                        done += 1
+                        if out.passes > 1:      # the next points' phases were guessed wrong
+                            batch.rejected()
+                            whole = False
+                            break
+                    else:
+                        whole = batch.last_whole
+                if whole or done >= n:
+                    continue
+            p = done
             setup = _steady_setup(scenario, float(pts.load[p]), grids)
             if not scenario.steady_state.warm_start:
                 state.reset()
@@ -119,29 +172,8 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
             else:
                 out, setup = _heated_point(scenario, test, pts, p, setup, state, heat,
                                            float(nominal_vr[p]), cols)
-            if scenario.wear is not None and out.converged:
-                cols["abrasion"][p], cols["abrasion_mass"][p] = abrasion(
-                    scenario, state, float(out.totals.power), setup.grid.dx /
-                    rolling_speed(float(pts.speed[p]), float(pts.slip_angle[p]),
-                                  out.slip_ratio), setup.grid.cell_area, setup.grid.dx)
-            cols["fx"][p], cols["fy"][p], cols["mz"][p] = out.totals.forces
-            cols["stick"][p] = out.totals.stick_share
-            cols["power"][p] = out.totals.power
-            steps = state.carcass_steps
-            if steps is not None:
-                cols["u"][p], cols["v"][p] = steady_shifts(
-                    carcass_parameters(scenario, setup.grid.a), out.totals)
-                cols["psi"][p] = steps.psi[-1]
-            kappa[p], passes[p], converged[p] = out.slip_ratio, out.passes, out.converged
-            if not out.converged:
-                messages.append(f"point {p}: {out.message}")
-            chatter[p] = stick_slip_alternations(state, setup)
-            if fields is not None:
-                fields.store(p, state, setup, out.coeffs, dt=setup.grid.dx / rolling_speed(
-                    float(pts.speed[p]), float(pts.slip_angle[p]), out.slip_ratio))
+            finish(p, out, setup)
             done = p + 1
-            if progress:
-                progress(1)
     except KeyboardInterrupt:
         status = Status.INTERRUPTED
         if not quiet:
@@ -252,13 +284,18 @@ def _point(scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
 
 
 def steady_state(state: BristleState, setup: KernelSetup, coeffs: SlipCoefficients, dt: float,
-                 max_passes: int, tolerance: float, kappa: float) -> PointOut:
+                 max_passes: int, tolerance: float, kappa: float,
+                 first: FloatArray | None = None) -> PointOut:
     """Run contact passes until one more step leaves the forces unchanged.
 
     The steady state of the Courant-1 scheme is a fixed point of a single step: after each
     pass (n_x steps) one check step is taken, and the point has converged when it changes
     F_x, F_y by at most ``tol mu(0) F_z`` and M_z by at most ``tol mu(0) F_z a``. With a
     rigid carcass one pass flushes every bristle, so one pass (plus the check step) is exact.
+
+    ``first`` (rigid carcass): the totals (n_x + 1, N_OUT) of the first pass and its check
+    step, already run (a batch, :mod:`.steady_batch`), with ``state`` the bristles after
+    them; further passes, if needed, run here.
     """
     g = setup.grid
     drive = drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin, dt, 1.0, n_steps=g.n_x)
@@ -269,6 +306,12 @@ def steady_state(state: BristleState, setup: KernelSetup, coeffs: SlipCoefficien
     elastic = setup.carcass is not None
     prev = None
     for p in range(1, max_passes + 1):
+        if p == 1 and first is not None and not elastic:
+            out = StepTotals(first[:g.n_x])
+            check = StepTotals(first[g.n_x:])[-1]
+            if np.all(np.abs(check.forces - out[-1].forces) * scale <= tolerance):
+                return PointOut(check, p, True, kappa, coeffs)
+            continue
         out = StepTotals(run_kernel(state, setup, drive))
         if elastic:
             check, prev = out[-1], (out[-1] if prev is None else prev)
