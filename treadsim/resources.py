@@ -224,7 +224,8 @@ class TestEstimate:
     @property
     def max_seconds(self) -> float:
         """Estimated solve time [s] on one thread at the iteration limits."""
-        return self._time(self.max_updates, self.max_solves, self.max_steps / self.steps)
+        more_calls = self.max_steps / self.steps if self.steps else 1.0   # closed form: 0
+        return self._time(self.max_updates, self.max_solves, more_calls)
 
     def _time(self, updates: int, solves: int, more_calls: float) -> float:
         if self.kernel == "closed-form":

@@ -10,6 +10,7 @@ import treadsim
 from treadsim.cli import main
 from treadsim.errors import ScenarioError, TreadsimError
 from treadsim.resources import (
+    CLOSED_FORM_SECONDS_PER_POINT,
     RATES,
     estimate_scenario,
     format_bytes,
@@ -93,6 +94,16 @@ def test_closed_form_has_no_bristle_updates():
     sc = read_only(scenario_text(None, tests, solver="closed-form", carcass=None), "s.toml")
     est = estimate_scenario(sc).tests[0]
     assert est.kernel == "closed-form" and est.updates == 0 and est.points == 3
+    # time at the iteration limits: the same 3 closed-form points (no steps to scale by)
+    assert est.max_seconds == est.seconds == 3 * CLOSED_FORM_SECONDS_PER_POINT
+
+
+def test_check_of_a_closed_form_scenario_prints_its_table(tmp_path, capsys):
+    path = tmp_path / "cf.toml"
+    path.write_text(scenario_text(None, steady_test(slip_angle=THREE_ANGLES),
+                                  solver="closed-form", carcass=None), encoding="utf-8")
+    assert main(["check", str(path)]) == 0
+    assert "closed-form" in capsys.readouterr().out
 
 
 def test_parse_size():
