@@ -99,8 +99,10 @@ for path in SCENARIOS:
         for key, value in arrays(result).items():
             out[path.stem + ':' + key] = hashlib.sha256(value.tobytes()).hexdigest()
 import treadsim_kernels as tk
-out['compiled here'] = repr(sorted(set(tk.advance_rigid.stats.cache_misses)
-                                   | set(tk.advance_elastic.stats.cache_misses)))
+from treadsim_kernels import advance_points as ap
+kernels = (tk.advance_rigid, tk.advance_elastic, ap.advance_coulomb, ap.advance_isotropic,
+           ap.advance_general)
+out['compiled here'] = repr(sorted(set().union(*(k.stats.cache_misses for k in kernels))))
 print(json.dumps(out))
 """
 
