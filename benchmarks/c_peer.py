@@ -93,11 +93,17 @@ def build(cc: str, law: str, flag_set: str, dest: Path) -> Path:
     (which holds ``layout.h``). Raises ``RuntimeError`` with the compiler's message."""
     source = C_DIR / SOURCES[law][0]
     lib = dest / f"{source.stem}-{flag_set}.so"
-    cmd = [cc, *FLAG_SETS[flag_set], "-fPIC", "-shared", f"-I{dest}", f"-I{C_DIR}",
-           "-o", str(lib), str(source), "-lm"]
-    run = subprocess.run(cmd, capture_output=True, text=True, check=False)
-    if run.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed: {run.stderr.strip()[:400]}")
+    obj = lib.with_suffix(".o")
+    # compiled with the flag set, linked without it: linking with -ffast-math adds gcc's
+    # crtfastmath.o, whose constructor sets flush-to-zero and denormals-are-zero in the
+    # loading process (every later subnormal float of the benchmark or test run is 0)
+    compile_cmd = [cc, *FLAG_SETS[flag_set], "-fPIC", "-c", f"-I{dest}", f"-I{C_DIR}",
+                   "-o", str(obj), str(source)]
+    link_cmd = [cc, "-shared", "-o", str(lib), str(obj), "-lm"]
+    for cmd in (compile_cmd, link_cmd):
+        run = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if run.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} failed: {run.stderr.strip()[:400]}")
     return lib
 
 

@@ -85,3 +85,15 @@ def test_layout_header_holds_the_kernel_constants(tmp_path):
     assert f"#define P_MU_RESTICK {L.P_MU_RESTICK}\n" in text
     assert f"#define N_OUT {L.N_OUT}\n" in text
     assert f"#define F_COULOMB {L.F_COULOMB}\n" in text
+
+
+def test_loading_the_fast_math_builds_keeps_subnormal_floats(builds):
+    """A -ffast-math library linked with gcc's crtfastmath.o sets flush-to-zero and
+    denormals-are-zero for the whole process when it is loaded (every later test then saw
+    subnormals as 0); the peer links without it. The smallest subnormal, 2^-1074, times
+    one is itself, and half the smallest normal is 2^-1023, not 0. Compared as bits: with
+    denormals-are-zero a float comparison would read both sides as 0 and pass."""
+    assert builds   # every flag set built and loaded in this process
+    tiny = np.array([5e-324, 2.0**-1022])
+    assert (tiny * 1.0).view(np.uint64)[0] == 1                  # bits of 2^-1074
+    assert (tiny[1:] / 2.0).view(np.uint64)[0] == 1 << 51        # bits of 2^-1023
