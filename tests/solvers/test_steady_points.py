@@ -15,7 +15,7 @@ import signal
 import numpy as np
 import pytest
 from solvers.test_reproducible import assert_bitwise_equal
-from treadsim_kernels import advance_rigid
+from treadsim_kernels import advance_rigid, ensure_compiled
 from treadsim_kernels import layout as L
 from treadsim_kernels.advance_points import KERNELS, row_loop
 
@@ -124,6 +124,9 @@ def _problem(loop: str, seed: int = 3):
 def test_kernels_equal_advance_rigid_on_a_small_grid(loop):
     """A grid below advance_rigid's parallel size runs its rows on one thread: the
     serial, points and rows kernels give its bits, each point at its own phase."""
+    # both kernels compiled by a child into the cache, as the solver's are: a kernel this
+    # process compiles itself runs other last bits than the cached one (kernels/_warm.py)
+    ensure_compiled(("rigid", f"rigid-{loop}"))
     x, y, qz, entry, frac, params, friction, drive = _problem(loop)
     assert row_loop(params, friction) == loop
     n_y, n_x, n_steps = qz.shape[0], qz.shape[1], drive.shape[0]
