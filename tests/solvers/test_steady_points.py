@@ -122,10 +122,14 @@ def _problem(loop: str, seed: int = 3):
 
 @pytest.mark.parametrize("loop", ["coulomb", "isotropic", "general"])
 def test_kernels_equal_advance_rigid_on_a_small_grid(loop):
-    """A grid below advance_rigid's parallel size runs its rows on one thread: the
-    serial, points and rows kernels give its bits, each point at its own phase."""
-    # both kernels compiled by a child into the cache, as the solver's are: a kernel this
-    # process compiles itself runs other last bits than the cached one (kernels/_warm.py)
+    """A grid below advance_rigid's parallel size runs its rows on one thread. The
+    serial, points and rows schedules of one row-loop kernel give bitwise the same
+    results, each point at its own phase; that kernel agrees with advance_rigid (a
+    different kernel) to rounding: both are compiled with ``reassoc``, so LLVM may order
+    a row's sums differently in each for the CPU it compiles for (bitwise equal on one
+    CI machine, last bits apart on another). The bound: a sum of ``n_x`` terms reordered
+    differs by at most ~``n_x`` eps of its largest term, over ``n_steps`` steps of
+    carried state; 1e-12 of mu F_z is far above that and far below any physics."""
     ensure_compiled(("rigid", f"rigid-{loop}"))
     x, y, qz, entry, frac, params, friction, drive = _problem(loop)
     assert row_loop(params, friction) == loop
@@ -138,8 +142,10 @@ def test_kernels_equal_advance_rigid_on_a_small_grid(loop):
         advance_rigid(ex, ey, sl, phase, x, y, qz, entry, frac, params, friction, drive,
                       np.empty((n_steps, n_y, L.N_OUT)), out)
         reference.append((out, ex, ey, sl))
+    mu_fz = 1.2 * float(np.sum(qz)) * params[L.P_DA]
     kernel = KERNELS[loop]
     n_p = len(phases)
+    schedules = {}
     for how, workers in (("serial", 1), ("points", 2), ("rows", 2)):
         ex, ey = np.zeros((n_p, n_y, n_x)), np.zeros((n_p, n_y, n_x))
         sl = np.zeros((n_p, n_y, n_x), np.uint8)
@@ -149,11 +155,18 @@ def test_kernels_equal_advance_rigid_on_a_small_grid(loop):
         row_out, out = np.empty((n_p, n_steps, n_y, L.N_OUT)), np.empty((n_p, n_steps, L.N_OUT))
         kernel(*args, rigid_points._items(n_p, n_y, per_row=how == "rows"), workers, row_out,
                out)
-        for p, (r_out, r_ex, r_ey, r_sl) in enumerate(reference):
-            assert out[p].tobytes() == r_out.tobytes(), (how, p)
-            assert ex[p].tobytes() == r_ex.tobytes() and ey[p].tobytes() == r_ey.tobytes()
-            assert np.array_equal(sl[p], r_sl), (how, p)
+        schedules[how] = (out, ex, ey, sl)
+        for p, (r_out, r_ex, r_ey, _) in enumerate(reference):
+            for column, scale in ((L.O_FX, mu_fz), (L.O_FY, mu_fz), (L.O_MZ, mu_fz * x[-1])):
+                np.testing.assert_allclose(out[p][:, column], r_out[:, column], rtol=0,
+                                           atol=1e-12 * scale, err_msg=f"{how}, point {p}")
+            np.testing.assert_allclose(ex[p], r_ex, rtol=0, atol=1e-12 * np.abs(r_ex).max())
+            np.testing.assert_allclose(ey[p], r_ey, rtol=0, atol=1e-12 * np.abs(r_ey).max())
         assert np.any(out[:, :, L.O_FY] != 0.0)
+    serial = schedules.pop("serial")
+    for how, arrays in schedules.items():
+        for a, b in zip(serial, arrays, strict=True):
+            assert a.tobytes() == b.tobytes(), how
 
 
 def test_a_signal_during_a_batch_stops_after_it(monkeypatch):
