@@ -200,7 +200,9 @@ FIELD_LABELS = {"x": "longitudinal position of the cell centre",
                 "limit": "friction bound of the deflection magnitude mu(0) q_z / k",
                 "temperature": "bristle-tip temperature",
                 "frictional_power_density": "frictional power per unit area",
-                "wear_rate": "tread depth abraded per second"}
+                "wear_rate": "tread depth abraded per second",
+                "tip_vx": "longitudinal sliding velocity of the bristle tip on the road",
+                "tip_vy": "lateral sliding velocity of the bristle tip on the road"}
 """The ``long_name`` of each contact field."""
 
 

@@ -122,8 +122,9 @@ class ContactFields:
     magnitude ``mu(0) q_z / k`` (the parabola of seed Fig. 8 under parabolic pressure);
     with ``[thermal]`` also ``temperature`` [K] of each bristle tip; for a steady test on
     a rigid carcass ``frictional_power_density`` [W/m^2] (mu q_z v of each cell, 0 where
-    it sticks) and with ``[wear]`` ``wear_rate`` [m/s], the tread depth abraded per
-    second (= m^3 per m^2 of tread per s).
+    it sticks), ``tip_vx``, ``tip_vy`` [m/s] the bristle tips' sliding velocity on the
+    road (every friction law; ~0 where a tip sticks), and with ``[wear]`` ``wear_rate``
+    [m/s], the tread depth abraded per second (= m^3 per m^2 of tread per s).
     """
 
     x: FloatArray
@@ -138,16 +139,20 @@ class ContactFields:
     temperature: FloatArray | None = None
     frictional_power_density: FloatArray | None = None
     wear_rate: FloatArray | None = None
+    tip_vx: FloatArray | None = None
+    tip_vy: FloatArray | None = None
 
     UNITS = {"x": "m", "y": "m", "ex": "m", "ey": "m", "stick": "1", "qz": "Pa",
              "vsx": "m/s", "vsy": "m/s", "limit": "m"}
     OPTIONAL_UNITS = {"temperature": "K", "frictional_power_density": "W/m^2",
-                      "wear_rate": "m/s"}
+                      "wear_rate": "m/s", "tip_vx": "m/s", "tip_vy": "m/s"}
     """Fields present only with some models: ``temperature``, the bristle-tip temperature
     [K] (``[thermal]``; the entry temperature where no bristle is loaded);
     ``frictional_power_density`` [W/m^2] (steady tests, rigid carcass: its integral over
     the patch is the point's frictional power); ``wear_rate`` [m/s] (with ``[wear]``: its
-    integral is the point's abrasion rate [m^3/m] times the rolling speed)."""
+    integral is the point's abrasion rate [m^3/m] times the rolling speed); ``tip_vx``,
+    ``tip_vy`` [m/s] (steady tests, rigid carcass: the tips' sliding velocity, from the
+    kinematics of the step, ``docs/physics.md``)."""
 
 
 @dataclass(frozen=True)

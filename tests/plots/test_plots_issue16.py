@@ -139,3 +139,26 @@ def test_plot_result_maps_the_tips_sliding_speed_for_coulomb(monkeypatch, tmp_pa
     plots.plot_result(other, tmp_path, {})
     assert "bases" in figures["sweep_slip_speed.png"].axes[0].get_title()
 
+
+
+def test_plot_result_maps_the_stored_tip_velocity_for_any_law(monkeypatch, tmp_path):
+    """Fields with ``tip_vx``, ``tip_vy`` (written since the tips' velocity is stored):
+    the map shows |v_t| = 0.5 m/s = 1.8 km/h from (0.3, -0.4) m/s, whatever the law."""
+    figures = {}
+    monkeypatch.setattr(plot_files, "save_figure",
+                        lambda fig, path: figures.setdefault(path.name, fig) and path)
+    monkeypatch.setattr(plot_files, "plot_slip_speed_map",
+                        lambda x, y, vs, path, title, contact=None, label="":
+                        figures.setdefault(Path(path).name,
+                                           plots.slip_speed_figure(x, y, vs, title, contact,
+                                                                   label)) and path)
+    fields, _ = make_fields(ALPHA[[4, 8]], n_x=10, n_y=3)
+    sliding = ~fields.stick & (fields.qz > 0)
+    fields = dataclasses.replace(fields, tip_vx=np.where(sliding, 0.3, 0.0),
+                                 tip_vy=np.where(sliding, -0.4, 0.0))
+    test = make_test("sweep", ALPHA[[4, 8]], method="grid", fields=fields)
+    result = dataclasses.replace(make_result(test), resolved={"friction.law": "exponential"})
+    plots.plot_result(result, tmp_path, {})
+    fig = figures["sweep_slip_speed.png"]
+    assert "tips" in fig.axes[0].get_title()
+    assert np.nanmax(fig.axes[0].collections[0].get_array()) == pytest.approx(1.8)

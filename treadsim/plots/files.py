@@ -39,9 +39,10 @@ def plot_result(result: Result, out_dir: Path | str,
     test ``<test>_transient.png`` (and ``<test>_heat.png`` against rolled distance);
     with contact fields also ``<test>_patch.png`` and
     ``<test>_profile.png`` and the slip-speed map ``<test>_slip_speed.png`` (seed
-    Fig. 25: the sliding speed of the bristle tips for Coulomb friction, from the power
-    density; the slip of the bristle bases otherwise; masked to the loaded cells, with an
-    arrow key) of point ``field_index`` (default: the point whose stationary share is
+    Fig. 25: the sliding speed of the bristle tips, from the fields ``tip_vx``, ``tip_vy``
+    or, in older files, for Coulomb friction from the power density; the slip of the
+    bristle bases otherwise; masked to the loaded cells, with an arrow key) of point
+    ``field_index`` (default: the point whose stationary share is
     nearest one half, where stick and slip both show). ``reference`` (default:
     ``result.references``) maps test names to closed-form results of the same points,
     overlaid dashed black on tests not themselves closed-form, labelled by
@@ -129,8 +130,10 @@ def _figure_jobs(result: Result, out: Path, reference: dict[str, TestResult] | N
 
 def coulomb_mu(result: Result) -> float | None:
     """The constant friction coefficient of ``result``'s scenario (``friction.law =
-    "coulomb"``), or None for another law (then the tips' sliding speed cannot be had
-    from the power density, and the slip-speed map shows the bristle bases' slip)."""
+    "coulomb"``), or None for another law: for files without the tips' velocity fields
+    (``tip_vx``, ``tip_vy``, written since issue 16) the tips' sliding speed of a Coulomb
+    law is had from the power density; for another law the slip-speed map then shows the
+    bristle bases' slip."""
     resolved = result.resolved or {}
     mu = resolved.get("friction.mu")
     if resolved.get("friction.law") == "coulomb" and isinstance(mu, (int, float)):
@@ -160,7 +163,9 @@ def _patch_files(test: TestResult, f: ContactFields, scenario_name: str,
                         f" deg, kappa = {test.slip_ratio[point]:.3g}")
     row = f.y.shape[-1] // 2
     contact = np.asarray(f.qz[at]) > 0
-    tips = tip_sliding_velocity(f, at, mu) if mu is not None else None
+    tips = (np.stack([f.tip_vx[at], f.tip_vy[at]], axis=-1)
+            if f.tip_vx is not None and f.tip_vy is not None and np.isfinite(f.tip_vx[at]).all()
+            else tip_sliding_velocity(f, at, mu) if mu is not None else None)
     if tips is not None:
         vs, what, label = tips, "sliding speed of the bristle tips", "tip sliding speed $|v_t|$"
     else:

@@ -39,7 +39,7 @@ from .rigid_points import loop_of, run_rows
 __all__ = ["pack_friction", "restick_value", "friction_slope", "pack_carcass", "BristleState",
            "KernelSetup", "point_setup", "StepTotals", "CarcassSteps", "drive_steps",
            "run_kernel", "KernelInterrupted", "chunk_steps", "CHUNK_UPDATES",
-           "carcass_failures", "warm_up", "set_threads"]
+           "carcass_failures", "warm_up", "set_threads", "thermal_compiled"]
 
 logger = logging.getLogger(__name__)
 
@@ -490,7 +490,7 @@ def _run_chunk(state: BristleState, setup: KernelSetup, drive: FloatArray, out: 
         state.eout = eout
 
 
-def _thermal_compiled() -> None:
+def thermal_compiled() -> None:
     """Have a child compile the thermal kernels into the cache once per process (as
     :func:`warm_up` does the others), so every run executes the same cached code."""
     if "thermal" not in _compiled:
@@ -502,7 +502,7 @@ def _run_thermal(state: BristleState, setup: KernelSetup, drive: FloatArray,
     """The thermal rigid kernel; its per-step outputs go into ``tout``."""
     from treadsim_kernels.advance_thermal import advance_rigid_thermal
 
-    _thermal_compiled()
+    thermal_compiled()
     g, th = setup.grid, setup.thermal
     assert th is not None
     n_modes = th.modes.shape[1]
@@ -558,39 +558,6 @@ def tip_temperatures(state: BristleState, setup: KernelSetup) -> FloatArray | No
         return None
     rise = state.z[:, state.cells()] @ setup.thermal.modes[L.MODE_WEIGHT]
     return setup.thermal.entry_temperature + rise
-
-
-def patch_power(state: BristleState, setup: KernelSetup, drive: FloatArray
-                ) -> FloatArray | None:
-    """Frictional power per unit area of each cell (n_y, n_x) [W/m^2], in cell order,
-    over one more step of ``drive`` (one row) from ``state``, which is left unchanged.
-
-    At a rigid carcass's steady state that step repeats the last one, so the map is the
-    point's (its integral is the point's frictional power, to rounding). The thermal
-    kernel takes the step (with no modes, no shift and no pressure factor when the setup
-    has no thermal inputs; the same contact law as the rigid kernel's). None for an
-    elastic carcass (its base moves with the string: not replayed)."""
-    from treadsim_kernels.advance_thermal import patch_power_thermal
-
-    _thermal_compiled()
-    if setup.carcass is not None:
-        return None
-    g, th = setup.grid, setup.thermal
-    if th is None:
-        scalars = np.zeros(L.N_THERMAL)
-        scalars[L.TH_WLF_C2] = scalars[L.TH_P_REF] = 1.0     # C1 = 0, n = 0: neither
-        th = ThermalSetup(modes=modes_table(np.empty(0), np.empty(0)), thermal=scalars,
-                          entry_temperature=293.15)
-    n_modes = th.modes.shape[1]
-    z = (np.zeros((g.n_y, g.n_x, n_modes)) if state.z is None or state.z.shape[2] != n_modes
-         else state.z.copy())
-    power = np.zeros((g.n_y, g.n_x))
-    patch_power_thermal(state.ex.copy(), state.ey.copy(), state.sliding.copy(), z,
-                        state.phase, g.x, g.y, setup.qz, g.entry, g.entry_frac, setup.params,
-                        setup.friction, th.modes, th.thermal,
-                        np.full(g.n_y, th.entry_temperature),
-                        np.ascontiguousarray(drive[:1]), power)
-    return power
 
 
 def set_threads(threads: int | None) -> None:

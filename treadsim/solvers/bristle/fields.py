@@ -5,10 +5,11 @@ state to :meth:`FieldStore.store`, and :meth:`FieldStore.result` gives the
 :class:`~treadsim.result.ContactFields` of the points stored, in cell order.
 
 Besides the deflections, stick and pressure of every point, a steady point on a rigid
-carcass (given its time step) gets the map of its frictional power density
-``p = mu q_z v`` [W/m^2] (:func:`~.binding.patch_power`), and with ``[wear]`` the map of
-its wear rate, the depth abraded per second [m/s] = [m^3/(m^2 s)] (:func:`wear_rate`);
-with ``[thermal]`` the bristle-tip temperature [K].
+carcass (given its time step) gets the maps of its frictional power density
+``p = mu q_z v`` [W/m^2] and of its bristle tips' sliding velocity [m/s]
+(:func:`~.patch_step.patch_step`), and with ``[wear]`` the map of its wear rate, the
+depth abraded per second [m/s] = [m^3/(m^2 s)] (:func:`wear_rate`); with ``[thermal]``
+the bristle-tip temperature [K].
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ from numpy.typing import NDArray
 from ...result import ContactFields
 from ...scenario_thermal import Wear
 from ...slip_field import SlipCoefficients
-from .binding import BristleState, KernelSetup, drive_steps, patch_power, tip_temperatures
+from .binding import BristleState, KernelSetup, tip_temperatures
+from .patch_step import patch_step
 
 __all__ = ["FieldStore", "wear_rate"]
 
@@ -68,7 +70,7 @@ class FieldStore:
               coeffs: SlipCoefficients, dt: float | None = None) -> None:
         """Keep point ``p``: deflections, stick, pressure, base slip and friction bound;
         the tip temperatures with a thermal state; and, given the steady point's time
-        step ``dt`` [s], its power density (and wear-rate) map."""
+        step ``dt`` [s], its power density, tip sliding velocity (and wear-rate) maps."""
         g = setup.grid
         idx = state.cells()
         loaded = setup.qz > 0.0
@@ -86,11 +88,13 @@ class FieldStore:
                                                   setup.thermal.entry_temperature))
         if dt is None or not np.isfinite(dt) or dt <= 0.0:
             return
-        power = patch_power(state, setup, drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin,
-                                                      dt, 1.0, n_steps=1))
-        if power is None:
+        replay = patch_step(state, setup, coeffs, dt)
+        if replay is None:
             return
+        power = replay.power
         self._keep("frictional_power_density", p, power)
+        self._keep("tip_vx", p, replay.tip_velocity[..., 0])
+        self._keep("tip_vy", p, replay.tip_velocity[..., 1])
         if self.wear is not None:
             self._keep("wear_rate", p, wear_rate(power, self.wear, dt, g.cell_area))
 
