@@ -1,7 +1,7 @@
 """Parameter studies on Dask (issue 15, item 6): 2 local workers against 1, and the
 per-run overhead of the Dask path against a plain loop.
 
-The study: compound A on the flat road (bristle solver, rigid carcass, 100 x 10
+The study: compound A on the flat road (bristle solver, rigid carcass, 200 x 20
 bristles), one steady test of 91 slip angles 0..45 deg, over a grid of ``tread.kb`` x
 ``friction.mu`` (40 runs; ``quick``: 16 runs).
 
@@ -35,7 +35,7 @@ from typing import Any
 
 __all__ = ["study_section"]
 
-GRID = (100, 10)
+GRID = (200, 20)
 POINTS = 91
 
 
@@ -80,7 +80,7 @@ def study_section(quick: bool) -> dict[str, Any]:
 
     logging.getLogger("treadsim").setLevel(logging.ERROR)
     runs = 16 if quick else 40
-    repeats = 1 if quick else 2
+    repeats = 1 if quick else 3
     out: dict[str, Any] = {"runs": runs, "points_per_run": POINTS, "grid": list(GRID),
                            "repeats": repeats, "cpu_count": os.cpu_count(),
                            "load_average_before": _load()}
