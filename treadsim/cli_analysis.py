@@ -51,9 +51,10 @@ def add_commands(sub: Any) -> None:
     fit.add_argument("--scenario", type=Path, required=True, help="base scenario (TOML)")
     fit.add_argument("--data", type=Path, action="append", required=True, metavar="CSV",
                      help="measured curve (CSV with its sidecar TOML); repeat for several")
-    fit.add_argument("--test", required=True,
+    fit.add_argument("--test", required=True, action="append",
                      help="test of the scenario to evaluate the curves with; several, "
-                          "comma-separated: each curve takes the one sweeping its slip")
+                          "comma-separated or repeated: each curve takes the one sweeping "
+                          "its slip")
     fit.add_argument("--params", required=True,
                      help="dotted keys to fit, comma-separated, e.g. tread.kb,friction.mu")
     fit.add_argument("--method", choices=("closed-form", "bristle"), default="closed-form")
@@ -153,7 +154,7 @@ def _fit(args: argparse.Namespace) -> int:
             raise TreadsimError(f"--grid needs NX, NY >= 1 (got {args.grid!r})")
         grid = (nx, ny)
     sigma = floats(args.sigma, "--sigma") if args.sigma else None
-    tests = [t.strip() for t in args.test.split(",") if t.strip()]
+    tests = [t.strip() for arg in args.test for t in arg.split(",") if t.strip()]
     result = guard(lambda: fit_scenario(base, curves, tests, args.params, args.method,
                                         sigma=sigma, grid=grid, threads=args.threads))
     # every file first, then the report: a closed stdout (`| head`) loses no result

@@ -447,3 +447,19 @@ def test_compare_on_a_full_disk_is_exit_1_in_one_line(tmp_path, capsys, closed_f
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 1 and len(err) == 1 and "mod.csv: not written" in err[0], err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_fit_takes_repeated_test_options_like_a_comma_list(tmp_path, capsys):
+    # `--test alpha-sweep --test kappa-sweep` kept only the last (kappa-sweep) and refused
+    # the alpha curve; repeated and comma-separated names are the same list now
+    curves = [str(DATA / "tire_A_alpha.csv"), str(DATA / "tire_A_kappa.csv")]
+    base = ["fit", "--scenario", str(SCEN / "passenger_tire_flat.toml"),
+            "--data", curves[0], "--data", curves[1], "--params", "tread.kb,friction.mu"]
+    assert main([*base, "--test", "alpha-sweep,kappa-sweep", "-o", str(tmp_path / "a.toml")]) == 0
+    comma = capsys.readouterr().out
+    assert main([*base, "--test", "alpha-sweep", "--test", "kappa-sweep",
+                 "-o", str(tmp_path / "b.toml")]) == 0
+    repeated = capsys.readouterr().out
+    assert repeated.replace("b.toml", "a.toml") == comma
+    assert "tire_A_alpha.csv: 121 points" in comma and "(test 'alpha-sweep')" in comma
+    assert "tire_A_kappa.csv: 121 points" in comma and "(test 'kappa-sweep')" in comma

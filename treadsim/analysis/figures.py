@@ -26,7 +26,7 @@ from .modalities import ModalityComparison, ModalityCurve
 from .ranking import RankComparison
 from .slip import SlipKind
 
-__all__ = ["fit_figure", "modality_forces_figure", "modality_temperature_panel",
+__all__ = ["fit_figure", "fit_model_label", "modality_forces_figure", "modality_temperature_panel",
            "modality_shares_figure",
            "modality_ratio_figure", "ranking_figure", "characteristics_figure",
            "save_figure", "full_sliding_sigma", "DPI"]
@@ -61,35 +61,92 @@ def _slip_axis(kind: SlipKind) -> tuple[float, str]:
 # --------------------------------------------------------------------------- fit
 
 
+def fit_model_label(fit: FitResult) -> str:
+    """What the model curve of ``fit`` is: the method, and on the LAT100 whether it has
+    the disk's path curvature (the bristle solver with the track radius and grid it ran
+    on) or not (the closed form, slip at the contact centre)."""
+    sc = fit.scenario()
+    lat100 = sc.machine.kind == "lat100"
+    if fit.method != "bristle":
+        return "closed form (contact-centre slip, no disk curvature)" if lat100 else \
+            "closed form"
+    nx, ny = fit.grid or (sc.grid.nx, sc.grid.ny)
+    if lat100:
+        return (f"bristle solver on the LAT100 disk (track radius "
+                f"{sc.machine.track_radius * 1e3:.4g} mm, grid {nx} x {ny})")
+    return f"bristle solver, flat road (grid {nx} x {ny})"
+
+
+def _data_set(c) -> str:
+    """The curve's file with its folder (``bristle/lat100_A_alpha.csv``): the shipped
+    data sets share file names."""
+    src = Path(c.curve.source)
+    return f"{src.parent.name}/{src.name}" if src.parent.name else src.name
+
+
+def _model_at_zero(c) -> float | None:
+    """The model force at zero slip [N], or None when the sweep does not reach 0."""
+    slip, model = np.asarray(c.slip), np.asarray(c.model)
+    at = slip == 0.0
+    if at.any():
+        return float(model[at][0])
+    order = np.argsort(slip)
+    if slip[order[0]] < 0.0 < slip[order[-1]]:
+        return float(np.interp(0.0, slip[order], model[order]))
+    return None
+
+
 def fit_figure(fit: FitResult) -> Figure:
-    """Data and fitted model of every curve (top), residuals with +-2 s (bottom)."""
+    """Data and fitted model of every curve (top), residuals with +-2 s (bottom).
+
+    The suptitle and the model curve's label name the model
+    (:func:`fit_model_label`: bristle solver or closed form, and on the LAT100 with or
+    without the disk's path curvature); each column's title and the data label name the
+    data file with its folder and the sidecar's notes. On a slip-angle curve of the
+    LAT100 the model's F_y at zero slip angle is marked and said to be the disk's path
+    curvature (bristle solver) or absent from the model (closed form). The residual
+    panel is data minus model [N], with the band +-2 s (s [N], from the fit).
+    """
     n = len(fit.curves)
-    fig = Figure(figsize=(5.2 * n, 5.4), layout="constrained")
+    model_label = fit_model_label(fit)
+    lat100 = fit.scenario().machine.kind == "lat100"
+    fig = Figure(figsize=(max(6.4, 5.2 * n), 5.8), layout="constrained")
     axes = fig.subplots(2, n, sharex="col", squeeze=False,
                         gridspec_kw={"height_ratios": [3, 1.3]})
+    fig.suptitle(f"Fit of {', '.join(fit.names)}: {model_label}", fontsize=9)
     for j, c in enumerate(fit.curves):
         factor, label = _slip_axis(c.curve.slip_kind)
         x = c.slip * factor
+        sym = f"${c.curve.force_name[0]}_{c.curve.force_name[1]}$"
         top, bottom = axes[0, j], axes[1, j]
-        top.plot(x, c.measured, "o", ms=2.5, color="0.45", label="data")
-        top.plot(x, c.model, "-", color=_ALPHA, lw=1.6, label=f"fit ({fit.method})")
-        top.set_ylabel(f"${c.curve.force_name[0]}_{c.curve.force_name[1]}$ [N]")
-        top.set_title(f"{c.curve.source.name}: compound {c.curve.compound}, "
-                      f"{c.curve.machine}, {c.curve.load:g} N, {c.curve.speed * 3.6:.3g} km/h",
-                      fontsize=9)
+        top.plot(x, c.measured, "o", ms=2.5, color="0.45", label=f"data: {_data_set(c)}")
+        top.plot(x, c.model, "-", color=_ALPHA, lw=1.6, label=f"model: {model_label}")
+        if lat100 and c.curve.slip_kind == "slip_angle":
+            f0 = _model_at_zero(c)
+            if f0 is not None:
+                what = ("the disk's path curvature (turn slip)" if fit.method == "bristle"
+                        else "no path curvature in the closed form")
+                top.plot([0.0], [f0], "D", ms=5, color="C3",
+                         label=rf"model at $\alpha$ = 0: {sym} = {f0:.3g} N, {what}")
+        top.set_ylabel(f"{sym} [N]")
+        notes = f"\n{c.curve.notes}" if c.curve.notes else ""
+        top.set_title(f"{_data_set(c)}: compound {c.curve.compound}, "
+                      f"{c.curve.machine}, {c.curve.load:g} N, {c.curve.speed * 3.6:.3g} km/h"
+                      f"{notes}", fontsize=8)
         top.grid(alpha=0.3)
+        legend_title = None
         if j == 0:
             lines = [f"{p.name} = {p.text()}" for p in fit.params]
             lines += [d.text() for d in fit.derived]
             lines.append(f"RMS {fit.residual_rms:.3g} N")
-            top.legend(title="\n".join(lines), fontsize=8, title_fontsize=7,
-                       loc="lower right")
+            legend_title = "\n".join(lines)
+        top.legend(title=legend_title, fontsize=7, title_fontsize=7, loc="lower right")
         sd = c.sigma * fit.residual_sd if c.sigma else fit.residual_sd
-        bottom.axhspan(-2 * sd, 2 * sd, color="0.9", label=r"$\pm 2s$")
-        bottom.plot(x, c.residuals, ".", ms=3, color="0.3")
+        bottom.axhspan(-2 * sd, 2 * sd, color="0.9", label=rf"$\pm 2s$, s = {sd:.3g} N")
+        bottom.plot(x, c.residuals, ".", ms=3, color="0.3", label="data - model")
         bottom.axhline(0.0, color="k", lw=0.8)
         bottom.set_xlabel(label)
-        bottom.set_ylabel("data - fit [N]")
+        bottom.set_ylabel(f"data - model, {sym} [N]", fontsize=8)
         bottom.grid(alpha=0.3)
         bottom.legend(fontsize=7, loc="upper right")
     return fig

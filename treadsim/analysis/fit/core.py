@@ -217,7 +217,8 @@ def fit_scenario(scenario: Scenario | str | Path, curves: MeasuredCurve | Sequen
         method=method, derived=derived, degeneracies=degeneracies,
         warnings=tuple(warnings), scenario_text=text, success=bool(res.success),
         message=str(res.message), nfev=evaluator.evaluations,
-        warm_start=warm)
+        warm_start=warm,
+        grid=(int(grid[0]), int(grid[1])) if grid is not None and method == "bristle" else None)
 
 
 def _sigmas(sigma: float | Sequence[float] | None, n: int) -> list[float | None]:

@@ -136,6 +136,9 @@ class FitResult:
         success, message: from ``scipy.optimize.least_squares``.
         nfev: model evaluations (solver runs), the finite-difference ones included.
         warm_start: the closed-form fit the bristle fit started from, or None.
+        grid: ``(nx, ny)`` the bristle evaluations were run on when ``fit_scenario`` was
+            given another grid than the scenario's; None otherwise (the scenario's grid,
+            or the closed form, which has none).
     """
 
     params: tuple[FittedParameter, ...]
@@ -154,6 +157,7 @@ class FitResult:
     message: str
     nfev: int
     warm_start: FitResult | None = None
+    grid: tuple[int, int] | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
