@@ -91,3 +91,22 @@ def test_flat_road_figure_has_no_disk_note_and_one_column_per_curve():
                                                   r"slip ratio $\kappa$ [-]"]
     bristle = dataclasses.replace(fit, method="bristle")
     assert fit_model_label(bristle) == "bristle solver, flat road (grid 200 x 8)"
+
+
+def test_a_bristle_fit_on_another_grid_is_labelled_with_it():
+    # a real bristle fit on the disk (one parameter, a coarse grid): FitResult.grid records
+    # the grid, the label names it, and the marked zero-angle force is the model's own
+    curve = ta.read_curve(DATA / "bristle" / "lat100_A_alpha.csv")
+    fit = ta.fit_scenario(LAT100, curve, "alpha-sweep", ["friction.mu"], method="bristle",
+                          grid=(30, 2), warm_start=False, max_nfev=3)
+    assert fit.grid == (30, 2)
+    assert fit_model_label(fit) == ("bristle solver on the LAT100 disk (track radius 100 mm, "
+                                    "grid 30 x 2)")
+    f0 = fit.curves[0].model[np.asarray(fit.curves[0].slip) == 0.0][0]
+    assert f0 < 0.0                      # the path curvature pushes F_y(0) below zero
+    legend = _legend(fit_figure(fit).axes[0])
+    assert legend[2] == (rf"model at $\alpha$ = 0: $F_y$ = {f0:.3g} N, the disk's path "
+                         "curvature (turn slip)")
+    # the closed form has no grid
+    cf = ta.fit_scenario(LAT100, curve, "alpha-sweep", ["friction.mu"], grid=(30, 2))
+    assert cf.grid is None

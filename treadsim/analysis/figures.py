@@ -103,8 +103,9 @@ def fit_figure(fit: FitResult) -> Figure:
     (:func:`fit_model_label`: bristle solver or closed form, and on the LAT100 with or
     without the disk's path curvature); each column's title and the data label name the
     data file with its folder and the sidecar's notes. On a slip-angle curve of the
-    LAT100 the model's F_y at zero slip angle is marked and said to be the disk's path
-    curvature (bristle solver) or absent from the model (closed form). The residual
+    LAT100 whose sweep reaches 0 the model's F_y at zero slip angle is marked and said to
+    be the disk's path curvature (bristle solver) or absent from the model (closed
+    form). The residual
     panel is data minus model [N], with the band +-2 s (s [N], from the fit).
     """
     n = len(fit.curves)
