@@ -47,7 +47,7 @@ have these shapes always; their contents on entry do not matter.
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import get_num_threads, njit, prange, set_num_threads
 
 from .carcass_newton import (
     N_COLS,
@@ -126,9 +126,10 @@ PRED_BEST, PRED_BEFORE, PRED_INFO = 0, 1, 2
 """Rows of ``predictor``; row PRED_INFO holds [steps taken, iterations of the last step]."""
 
 PARALLEL_MIN_CELLS = 20000
-"""Grids with fewer bristles evaluate their rows on one thread. Higher than the rigid
-kernel's 4000: this kernel starts two parallel regions per step (the rigid one one per
-call), and with a core held by another process each start can wait for a scheduler time
+"""Grids with fewer bristles evaluate their rows on one thread (:func:`advance_elastic`
+sets Numba's thread count to 1 for the call). Higher than the rigid kernel's 4000: this
+kernel starts two parallel regions per step (the rigid one one per call), and with a
+core held by another process each start on two threads can wait for a scheduler time
 slice (a 200 x 50 transient once took 6.4 s on 2 threads instead of 35 ms)."""
 
 @njit(cache=True)
@@ -153,10 +154,37 @@ def _w_at(x0, xj, w, n_x, dx, ratio):
     return w[i] + t * (w[i + 1] - w[i])
 
 
-@njit(cache=True)
 def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
                     params, friction, carcass, cstate, predictor, drive, cell_g, cell_qy, out,
                     eout):
+    """The elastic kernel (module docstring): its rows in parallel on Numba's current
+    thread count, or on the calling thread alone for grids below
+    :data:`PARALLEL_MIN_CELLS` bristles.
+
+    The rows are a ``prange`` loop either way: run on one thread it was 1.4-1.6x faster
+    than the same rows in a plain loop (200 x 50 and 100 x 50 transients, one thread,
+    measured interleaved; where LLVM loses the time in the plain loop is not pinned down),
+    and setting the thread count inside the compiled code would keep Numba from caching
+    it. Rows are summed in row order, so the thread count does not change the bits."""
+    if ex.shape[0] * ex.shape[1] >= PARALLEL_MIN_CELLS:
+        _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
+                         row_half_length, params, friction, carcass, cstate, predictor, drive,
+                         cell_g, cell_qy, out, eout)
+        return
+    threads = get_num_threads()
+    set_num_threads(1)
+    try:
+        _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
+                         row_half_length, params, friction, carcass, cstate, predictor, drive,
+                         cell_g, cell_qy, out, eout)
+    finally:
+        set_num_threads(threads)
+
+
+@njit(cache=True)
+def _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
+                     params, friction, carcass, cstate, predictor, drive, cell_g, cell_qy, out,
+                     eout):
     n_y, n_x = ex.shape
     n_c = S_W + n_x
     fast = is_radial_return(params, friction)
@@ -298,18 +326,12 @@ def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k
     column tangents in ``cols`` (else they keep the last ones). Returns the norm of the
     residual [N].
     """
-    n_y, n_x = cur_x.shape
+    n_y = cur_x.shape[0]
     _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
-    if n_y * n_x >= PARALLEL_MIN_CELLS:
-        for j in prange(n_y):
-            _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x,
-                 y, qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide,
-                 drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
-    else:   # small grids: a parallel launch per evaluation costs more than it saves
-        for j in range(n_y):
-            _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x,
-                 y, qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide,
-                 drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
+    for j in prange(n_y):       # on one thread for small grids (advance_elastic)
+        _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y,
+             qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide, drive,
+             n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
     reduce_rows(sums, y, tot, hrr, with_tangent)
     if use_w and with_tangent:
         reduce_column_tangent(cell_g, x, y, cols)
