@@ -183,7 +183,7 @@ def _cell_views(cells, j, lo, hi):
     return cell_g[j, lo:hi], cell_qy[j, lo:hi]
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, inline="always")
 def _radial_run(exs, eys, sls, new, tangent, cells, qs, xs, ds, qscale, vsx, vsy0, spin, dt,
                 ddx, mu_stick, mu_restick, mu_slide, k, da):
     """One contiguous run of cells behind the entry cell, as 1-D views indexed from 0:
@@ -191,7 +191,11 @@ def _radial_run(exs, eys, sls, new, tangent, cells, qs, xs, ds, qscale, vsx, vsy
     outputs ``cells`` (or None), pressure ``qs`` [Pa], centres ``xs`` [m] and the base's
     move ``ds`` [m]. Returns the run's sums (F_x, F_y, sum x e_y, stick, loaded, power,
     work, outflow, stored, then G_xx, G_xy, x G_xy, G_yy, x G_yy, x^2 G_yy), all per
-    unit stiffness and area as :func:`eval_row_radial` adds them up."""
+    unit stiffness and area as :func:`eval_row_radial` adds them up.
+
+    Inlined into :func:`eval_row_radial` (Numba IR), so the views and the loop are one
+    function: as a call of its own per run the fixed cost of each row evaluation was
+    larger than its cells' (an elastic 200 x 50 transient step 1.3x slower)."""
     fx = fy = mzx = stick = loaded = power = wrk = outflow = stored = 0.0
     gxx = gxy = gxy_x = gyy = gyy_x = gyy_xx = 0.0
     for t in range(qs.shape[0]):
