@@ -40,6 +40,8 @@ def add_commands(sub: Any) -> None:
                      help="local cluster workers, one thread each (default: the cores)")
     run.add_argument("--scheduler", metavar="ADDRESS",
                      help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    run.add_argument("--connect-timeout", type=float, default=None, metavar="SECONDS",
+                     help="how long to wait for --scheduler to answer (default: 5)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
 
@@ -54,6 +56,7 @@ def _check(args: argparse.Namespace) -> int:
 
     from .resources import estimate_scenario, format_seconds
     from .study.expand import expand
+    from .study.sensitivity import sensitivity_plan
     from .study.study_file import load_study
 
     plan = expand(load_study(args.study))
@@ -71,6 +74,7 @@ def _check(args: argparse.Namespace) -> int:
     print(f"estimated time: {format_seconds(per_run)} per run on one thread, "
           f"{format_seconds(per_run * n / workers)} on {workers} worker(s) "
           "(kernel rates of treadsim.resources, from the benchmarks)")
+    print(sensitivity_plan(spec.design, spec.sensitivity))
     for r in plan.runs[:SHOWN_RUNS]:
         levels = ", ".join(f"{f.name} = {lv.label}" for f, lv in zip(spec.factors, r.levels,
                                                                       strict=True))
@@ -86,20 +90,27 @@ def _check(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     from .errors import TreadsimError
     from .study.expand import expand
-    from .study.run import run_study
+    from .study.run import SCHEDULER_TIMEOUT, run_study
     from .study.study_file import load_study
 
     if args.workers is not None and args.workers < 1:
         raise TreadsimError(f"--workers must be >= 1 (got {args.workers})")
+    timeout = SCHEDULER_TIMEOUT if args.connect_timeout is None else args.connect_timeout
+    if not timeout > 0:
+        raise TreadsimError(f"--connect-timeout must be > 0 s (got {timeout:g})")
     plan = expand(load_study(args.study))
     _quiet_dask(args.verbose)
     bar = None if args.no_progress else _Bar(len(plan.runs), plan.spec.name)
     try:
         summary = run_study(plan, args.output, workers=args.workers,
-                            scheduler=args.scheduler, progress=bar)
-    finally:
-        if bar is not None:
-            bar.close()
+                            scheduler=args.scheduler, progress=bar,
+                            connect_timeout=timeout)
+    except BaseException:
+        if bar is not None:   # the command's one line, not a bar, is what stays
+            bar.close(erase=True)
+        raise
+    if bar is not None:
+        bar.close()
     print(summary.line())
     for f in summary.failures:
         print(f"failed: run {f['index']} ({', '.join(f['levels'])}): {f['message']}",
@@ -133,7 +144,7 @@ def _write_collection(folder: Path) -> None:
     import numpy as np
 
     from .study.collect import collect
-    from .study.sensitivity import sensitivity_figure, study_sensitivity
+    from .study.sensitivity import sensitivity_figure, sensitivity_plan, study_sensitivity
 
     nc, csv, ds = collect(folder)
     status = ds["status"].values.ravel()
@@ -141,6 +152,7 @@ def _write_collection(folder: Path) -> None:
     print(f"wrote {nc} and {csv} (" + ", ".join(f"{v} {k}" for k, v in counts.items())
           + ")")
     if ds["status"].dims == ("run",) and not ds.attrs.get("saltelli_n"):
+        print(sensitivity_plan(str(ds.attrs.get("design", "")), False))
         return
     indices = study_sensitivity(ds)
     for name, ix in indices.items():
@@ -150,19 +162,37 @@ def _write_collection(folder: Path) -> None:
 
 
 class _Bar:
-    """A tqdm bar of runs on stderr: done / failed / remaining, and the ETA."""
+    """A tqdm bar of runs on stderr: done / failed / skipped / remaining, and the ETA.
 
-    def __init__(self, total: int, name: str) -> None:
-        from tqdm import tqdm
+    Drawn at the first call, which :func:`treadsim.study.run.run_study` makes before
+    any run starts: the runs skipped (finished by an earlier call) are on it from the
+    start, counted as ended but not in the rate behind the ETA (tqdm's ``initial``).
+    """
 
-        self._bar = tqdm(total=total, desc=name, unit="run", file=sys.stderr, disable=None)
-        self._started = False
+    def __init__(self, total: int, name: str, file: Any = None,
+                 disable: bool | None = None) -> None:
+        self.total, self.name = total, name
+        self._file = sys.stderr if file is None else file
+        self._disable = disable             # None: tqdm's own, off when not a terminal
+        self._bar: Any = None
 
     def __call__(self, done: int, failed: int, remaining: int) -> None:
-        bar = self._bar
-        ended = bar.total - remaining
-        bar.update(ended - bar.n)
-        bar.set_postfix_str(f"done {done}, failed {failed}, remaining {remaining}")
+        ended = self.total - remaining
+        skipped = ended - done - failed
+        if self._bar is None:
+            from tqdm import tqdm
 
-    def close(self) -> None:
-        self._bar.close()
+            self._bar = tqdm(total=self.total, initial=ended, desc=self.name, unit="run",
+                             file=self._file, disable=self._disable)
+        bar = self._bar
+        bar.set_postfix_str(f"done {done}, failed {failed}, skipped {skipped}, "
+                            f"remaining {remaining}", refresh=False)
+        bar.update(ended - bar.n)
+        bar.refresh()
+
+    def close(self, *, erase: bool = False) -> None:
+        """Close the bar; ``erase``: take it off the terminal (the command failed)."""
+        if self._bar is not None:
+            if erase:
+                self._bar.leave = False
+            self._bar.close()

@@ -38,13 +38,25 @@ def test_eight_runs_resume_and_collect(study_dir: Path, client) -> None:
     seen: list[tuple[int, int, int]] = []
     summary = run_study(plan, out, client=client, progress=lambda *a: seen.append(a))
     assert (summary.done, summary.failed, summary.skipped) == (8, 0, 0)
-    assert seen[-1] == (8, 0, 0) and len(seen) == 8
+    # once before any run (nothing finished yet), then once per run that ends
+    assert seen[0] == (0, 0, 8) and seen[-1] == (8, 0, 0) and len(seen) == 1 + 8
     files = sorted((out / RUNS).glob("*.h5"))
     assert [f.stem for f in files] == sorted(r.hash for r in plan.runs)
     assert not list((out / RUNS).glob(".*"))          # no temporary file left
 
-    again = run_study(plan, out, client=client)
+    seen.clear()
+    again = run_study(plan, out, client=client, progress=lambda *a: seen.append(a))
     assert (again.done, again.skipped) == (0, 8)
+    assert seen == [(0, 0, 0)]                          # 8 - 0 remaining: 8 skipped
+    # two runs lost: the first call already counts the 6 others as skipped
+    kept = {f.name: f.read_bytes() for f in files[2:]}
+    for f in files[:2]:
+        f.unlink()
+    seen.clear()
+    resumed = run_study(plan, out, client=client, progress=lambda *a: seen.append(a))
+    assert (resumed.done, resumed.failed, resumed.skipped) == (2, 0, 6)
+    assert seen == [(0, 0, 2), (1, 0, 1), (2, 0, 0)]
+    assert {f.name: f.read_bytes() for f in files[2:]} == kept
 
     nc, csv, _ = collect(out)
     ds = xr.open_dataset(nc, engine="h5netcdf")

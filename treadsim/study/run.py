@@ -39,7 +39,7 @@ from .expand import Plan, Run, si_unit
 
 __all__ = ["StudySummary", "run_study", "solve_run", "finished", "write_manifest",
            "MANIFEST", "RUNS", "FAILURES", "FINISHED_STATUSES", "open_client", "ONE_THREAD",
-           "WORKER_ENV"]
+           "WORKER_ENV", "SCHEDULER_TIMEOUT"]
 
 logger = logging.getLogger(__name__)
 
@@ -50,8 +50,13 @@ ONE_THREAD = {k: "1" for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_
 WORKER_ENV = {**ONE_THREAD, "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}
 """Environment of a local cluster's workers: one numerical thread, and no statistical
 profiler (it samples every thread every 10 ms; there is no dashboard to show it)."""
+SCHEDULER_TIMEOUT = 5.0
+"""Seconds a study waits by default for its ``scheduler`` to answer before it gives up
+(``--connect-timeout``; nothing is written before)."""
 Progress = Callable[[int, int, int], None]
-"""``progress(done, failed, remaining)`` after each run that ends."""
+"""``progress(done, failed, remaining)``: once before the first run starts (``0, 0,
+remaining``: the runs skipped are ``total - remaining``), then after each run that ends;
+``done`` and ``failed`` count this call's runs only."""
 
 
 @dataclass
@@ -132,21 +137,25 @@ def write_manifest(plan: Plan, folder: Path) -> Path:
                          overwrite=True)
 
 
-def open_client(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
+def open_client(workers: int | None, scheduler: str | None, *,
+                connect_timeout: float = SCHEDULER_TIMEOUT) -> tuple[Any, Any]:
     """``(client, cluster)``: a client of the scheduler at ``scheduler``, or of a new
     local cluster of ``workers`` one-thread processes (cluster None for a scheduler).
 
+    A scheduler must answer within ``connect_timeout`` seconds.
+
     Raises:
-        TreadsimError: the scheduler cannot be reached, or ``workers`` < 1.
+        TreadsimError: the scheduler cannot be reached or is not one (an address that
+            does not parse, nothing listening, another server on that port), or
+            ``workers`` < 1.
     """
     from distributed import Client, LocalCluster
 
     if scheduler:
         try:
-            return Client(scheduler, timeout="20s"), None
-        except (OSError, TimeoutError) as err:
-            raise TreadsimError(f"cannot reach the Dask scheduler at {scheduler} ({err})"
-                                ) from None
+            return Client(scheduler, timeout=connect_timeout), None
+        except Exception as err:  # noqa: BLE001 - whatever the address gives: one line
+            raise TreadsimError(_unreachable(scheduler, err, connect_timeout)) from None
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise TreadsimError(f"--workers must be >= 1 (got {n})")
@@ -156,6 +165,19 @@ def open_client(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
     client = Client(cluster)
     client.run(_ignore_interrupts)
     return client, cluster
+
+
+def _unreachable(scheduler: str, err: BaseException, timeout: float) -> str:
+    """The line for a scheduler that cannot be used, from the error of the connection."""
+    if isinstance(err, MemoryError):
+        # something else answered: Dask read its first bytes as a message length
+        why = ("something answered that is not a Dask scheduler: the dashboard's port? "
+               "the scheduler's is 8786 unless it was started with --port")
+    else:
+        text = str(err).splitlines()[0] if str(err) else repr(err)
+        why = f"{type(err).__name__}: {text}"
+    return (f"--scheduler {scheduler}: no Dask scheduler answered within {timeout:g} s "
+            f"({why}); nothing written")
 
 
 def _ignore_interrupts() -> None:
@@ -171,12 +193,15 @@ def _ignore_interrupts() -> None:
 
 def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
               scheduler: str | None = None, client: Any = None,
-              progress: Progress | None = None) -> StudySummary:
+              progress: Progress | None = None,
+              connect_timeout: float = SCHEDULER_TIMEOUT) -> StudySummary:
     """Run every run of ``plan`` not finished in ``folder`` (see the module docstring).
 
     Args:
         workers: local cluster size (default: the cores); ignored with a scheduler.
-        scheduler: address of an existing scheduler.
+        scheduler: address of an existing scheduler; one that does not answer within
+            ``connect_timeout`` s is a :class:`~treadsim.errors.TreadsimError` raised
+            before anything is written (the folder is left as it was).
         client: an existing :class:`distributed.Client` to use (neither is then opened
             nor closed here).
         progress: called as runs end (see :data:`Progress`).
@@ -187,21 +212,22 @@ def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
     """
     start = time.perf_counter()
     runs_dir = folder / RUNS
-    runs_dir.mkdir(parents=True, exist_ok=True)
-    write_manifest(plan, folder)
     todo = [r for r in plan.runs if not finished(runs_dir / r.file_name, r.hash)]
     summary = StudySummary(total=len(plan.runs), skipped=len(plan.runs) - len(todo))
     logger.info("%d run(s) to solve, %d skipped", len(todo), summary.skipped)
-    _write_failures(folder, summary)
-    if not todo:
-        summary.seconds = time.perf_counter() - start
-        return summary
-    own = client is None
+    if progress is not None:
+        progress(0, 0, summary.remaining)
+    own = client is None and bool(todo)
     cluster = None
-    if own:
-        client, cluster = open_client(workers, scheduler)
+    if own:   # before anything is written: a scheduler out of reach leaves the folder
+        client, cluster = open_client(workers, scheduler, connect_timeout=connect_timeout)
     futures: dict[Any, Run] = {}
     try:
+        runs_dir.mkdir(parents=True, exist_ok=True)
+        write_manifest(plan, folder)
+        _write_failures(folder, summary)
+        if not todo:
+            return summary
         from distributed import as_completed
 
         for r in todo:
@@ -215,7 +241,8 @@ def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
                 progress(summary.done, summary.failed, summary.remaining)
     except KeyboardInterrupt:
         summary.interrupted = True
-        client.cancel(list(futures), force=True)
+        if futures:
+            client.cancel(list(futures), force=True)
     finally:
         if own:
             _close(client, cluster)

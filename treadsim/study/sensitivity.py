@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Indices", "grid_indices", "saltelli_samples", "saltelli_indices",
+__all__ = ["Indices", "sensitivity_plan", "grid_indices", "saltelli_samples", "saltelli_indices",
            "ishigami", "ishigami_indices", "study_sensitivity", "sensitivity_figure"]
 
 FloatArray = NDArray[np.float64]
@@ -161,6 +161,22 @@ def ishigami_indices(a: float = 7.0, b: float = 0.1) -> tuple[FloatArray, FloatA
 
 OUTPUTS = ("peak_Fy", "cornering_stiffness", "abrasion_loss_total")
 """The outputs analysed when the data set has them."""
+
+
+def sensitivity_plan(design: str, saltelli: bool) -> str:
+    """One line saying which Sobol' indices a study of ``design`` gives (``saltelli``:
+    ``sensitivity = true``, Saltelli's layout): the line that ``treadsim study check``
+    and ``study run`` / ``collect`` print; ``"sensitivity: none ..."`` for a ``list``,
+    ``lhs`` or ``sobol`` design without ``sensitivity = true``."""
+    if design == "grid":
+        return ("sensitivity: Sobol' indices S_i, S_Ti, exact over the grid's levels "
+                "(every cell must finish)")
+    if saltelli:
+        return ("sensitivity: Sobol' indices S_i, S_Ti estimated from Saltelli's layout "
+                "(every run must finish)")
+    return (f"sensitivity: none: design {design} without sensitivity = true gives no "
+            "Sobol' indices (design = \"grid\", or design = \"sobol\" with sensitivity "
+            "= true, does)")
 
 
 def study_sensitivity(ds: Any) -> dict[str, Indices]:
