@@ -23,7 +23,18 @@ _PROGRAM = __name__ == "__main__" or sys.argv[0].rsplit("/", 1)[-1] == "treadsim
 """This module is the program (the console script or ``python -m treadsim.cli``), not
 imported by one (a test, a notebook)."""
 
-if _PROGRAM:   # a signal from here on is one line, exit 130, never a traceback
+_CHILD = "--multiprocessing-fork" in getattr(sys, "orig_argv", ())
+"""This process was spawned by :mod:`multiprocessing` from the program and re-runs the
+program's script as its ``__mp_main__`` (a local Dask worker of ``treadsim study run``;
+the flag ends the command line of :func:`multiprocessing.spawn.get_command_line`): a
+Ctrl-C reaches the whole process group, and the program alone answers it."""
+
+if _PROGRAM and _CHILD:   # no line and no traceback of its own: the program's is enough
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _PROGRAM = False
+elif _PROGRAM:   # a signal from here on is one line, exit 130, never a traceback
     interrupts.guard_startup("treadsim: interrupted by {signal}; nothing written", 130)
 
 import argparse  # noqa: E402 - after the start-up guard, on purpose

@@ -16,6 +16,12 @@ EXIT_OK, EXIT_FAILED = 0, 1
 RUN_OVERHEAD_SECONDS = 0.05
 """Per-run cost outside the solver in a study (task, scenario check, HDF5 image and
 write), measured by ``benchmarks/study_bench.py`` (about 20-40 ms on this machine)."""
+CLUSTER_SECONDS = 13.0
+"""Fixed cost of a local cluster in a study, outside its runs: measured 2026-12-24 on this
+2-core machine under load (load average 3.4), the shipped 9-run study on 2 workers:
+4.0 s to start the cluster, 5.4-5.6 s for each worker's first run (importing treadsim,
+loading the compiled kernels; its later runs took 0.09-0.19 s), 3.5 s to close it. The
+first study after an install also compiles the kernels (40.8 s against 10.5 s here)."""
 SHOWN_RUNS = 5
 
 
@@ -73,7 +79,8 @@ def _check(args: argparse.Namespace) -> int:
                                     for f in spec.factors))
     print(f"estimated time: {format_seconds(per_run)} per run on one thread, "
           f"{format_seconds(per_run * n / workers)} on {workers} worker(s) "
-          "(kernel rates of treadsim.resources, from the benchmarks)")
+          "(kernel rates of treadsim.resources, from the benchmarks), plus about "
+          f"{CLUSTER_SECONDS:.0f} s to start and close a local cluster")
     print(sensitivity_plan(spec.design, spec.sensitivity))
     for r in plan.runs[:SHOWN_RUNS]:
         levels = ", ".join(f"{f.name} = {lv.label}" for f, lv in zip(spec.factors, r.levels,
@@ -178,15 +185,16 @@ class _Bar:
 
     def __call__(self, done: int, failed: int, remaining: int) -> None:
         ended = self.total - remaining
-        skipped = ended - done - failed
+        counts = (f"done {done}, failed {failed}, skipped {ended - done - failed}, "
+                  f"remaining {remaining}")
         if self._bar is None:
             from tqdm import tqdm
 
             self._bar = tqdm(total=self.total, initial=ended, desc=self.name, unit="run",
-                             file=self._file, disable=self._disable)
+                             file=self._file, disable=self._disable, postfix=counts)
+            return
         bar = self._bar
-        bar.set_postfix_str(f"done {done}, failed {failed}, skipped {skipped}, "
-                            f"remaining {remaining}", refresh=False)
+        bar.set_postfix_str(counts, refresh=False)
         bar.update(ended - bar.n)
         bar.refresh()
 

@@ -10,10 +10,18 @@ import pytest
 import xarray as xr
 from study_builders import study_text
 
+from treadsim.cli import main
 from treadsim.hdf5 import read_result
 from treadsim.study.collect import collect
 from treadsim.study.expand import expand
-from treadsim.study.run import RUNS, finished, solve_run, write_manifest
+from treadsim.study.run import (
+    RUNS,
+    StudySummary,
+    _count_stopping,
+    finished,
+    solve_run,
+    write_manifest,
+)
 from treadsim.study.study_file import load_study
 
 pytestmark = pytest.mark.slow     # solves two runs in this process (kernel start-up)
@@ -24,7 +32,8 @@ COMPOUNDS = ('[[factor]]\nkey = "friction"\nlabels = ["A", "B", "C"]\nvalues = [
              '[[factor]]\nkey = "test.load"\nvalues = ["65 N", "55 N", "45 N"]\n')
 
 
-def test_list_design_data_set_has_run_dim_labels_and_missing_runs(study_dir: Path) -> None:
+def test_list_design_data_set_has_run_dim_labels_and_missing_runs(study_dir: Path,
+                                                                   capsys) -> None:
     path = study_dir / "compounds.toml"
     path.write_text(study_text(COMPOUNDS, design="list"), encoding="utf-8")
     plan = expand(load_study(path))
@@ -52,3 +61,14 @@ def test_list_design_data_set_has_run_dim_labels_and_missing_runs(study_dir: Pat
     rows = csv.read_text(encoding="utf-8").splitlines()
     assert len(rows) == 1 + 3 * 5 and "friction" in rows[0] and "Fy [N]" in rows[0]
     ds.close()
+    # the command: its counts, and one line saying a list design has no sensitivity
+    assert main(["study", "collect", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].endswith("(1 missing, 2 success)")
+    assert lines[1:] == ["sensitivity: none: design list gives no Sobol' indices (design "
+                         "= \"grid\" does, or design = \"sobol\" with sensitivity = true)"]
+    # runs not recorded when a study was interrupted: the two whose files their workers
+    # wrote while it stopped are counted as solved, the third is still to do
+    summary = StudySummary(total=3)
+    assert _count_stopping(list(plan.runs), out / RUNS, summary, out) == 2
+    assert (summary.done, summary.failed, summary.remaining) == (2, 0, 1)

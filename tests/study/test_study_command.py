@@ -153,4 +153,4 @@ def test_check_says_which_designs_give_no_sensitivity(study_dir: Path, capsys, d
     assert lines == [sensitivity_plan(design, "sensitivity = true" in extra)]
     assert lines[0].startswith("sensitivity: none: ") == none
     if none:
-        assert f"design {design} without sensitivity = true" in lines[0]
+        assert lines[0].startswith(f"sensitivity: none: design {design} ")

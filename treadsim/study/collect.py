@@ -10,13 +10,14 @@ The Dataset (:func:`study_dataset`):
   each factor a coordinate along ``run``;
 * per point: the test's series (``Fx``, ``Fy``, ``Mz``, ... named and with the units of
   the HDF5 layout, :data:`treadsim.result.SERIES`), NaN where a run is missing;
-* per run: ``status`` (the run's status, ``"missing"`` when no finished file exists,
+* per run: ``status`` (the run's status, ``"missing"`` when no finished file exists
+  (a file of an interrupted run is not a finished one),
   ``"dropped"`` for a grid cell a constraint removed), ``run_hash``, and the
   characteristic values of the Fy curve (:func:`treadsim.analysis.characterize`):
   ``peak_Fy`` [N] (largest ``|F_y|``), ``cornering_stiffness`` [N/rad] (slope at zero
-  slip angle; slip_angle sweeps only), ``abrasion_loss`` [m^3] (summed over the points,
-  when the scenario has ``[wear]``), and ``rank_peak_Fy`` (1 = the largest,
-  :func:`treadsim.analysis.ranking.rank`);
+  slip angle; slip_angle sweeps only), ``abrasion_loss_total`` [m^3] (``abrasion_loss``
+  summed over the points, when the scenario has ``[wear]``), and ``rank_peak_Fy`` (1 =
+  the largest, :func:`treadsim.analysis.ranking.rank`);
 * attributes: the study file's text (``study``), its name, design, base scenario, test,
   the constraint count ``dropped``, ``factors`` (the factor names, comma-separated),
   ``saltelli_n`` (the base count of a Saltelli layout, else 0); every variable has
@@ -193,8 +194,8 @@ def study_dataset(folder: str | Path) -> Any:
     data_vars["rank_peak_Fy"] = (run_dims, ranks, {"units": "1", "description":
                                  "rank of peak_Fy among the finished runs (1 = largest)"})
     data_vars["status"] = (run_dims, status.astype(str), {"description": (
-        "run status: success, ill-posed, failed, interrupted; missing (no finished "
-        "file); dropped (removed by a constraint)")})
+        "run status: success, ill-posed, failed; missing (no finished file: not "
+        "solved yet, raised, or interrupted); dropped (removed by a constraint)")})
     data_vars["run_hash"] = (run_dims, hashes.astype(str), {"description":
                              "scenario hash: the run's file is runs/<hash>.h5"})
     attrs = {"study": m["study_text"], "study_name": m["name"], "design": m["design"],

@@ -33,11 +33,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .. import interrupts
 from ..errors import TreadsimError
 from ..output_paths import publish_bytes
 from .expand import Plan, Run, si_unit
 
-__all__ = ["StudySummary", "run_study", "solve_run", "finished", "write_manifest",
+__all__ = ["StudySummary", "run_study", "solve_run", "finished", "file_status",
+           "write_manifest",
            "MANIFEST", "RUNS", "FAILURES", "FINISHED_STATUSES", "open_client", "ONE_THREAD",
            "WORKER_ENV", "SCHEDULER_TIMEOUT"]
 
@@ -102,19 +104,29 @@ def solve_run(text: str, source: str, target: str) -> dict[str, Any]:
 def finished(path: Path, scenario_hash: str) -> bool:
     """Whether ``path`` is a results file of the scenario ``scenario_hash`` with a
     finished status (an unreadable or foreign file is not)."""
+    return file_status(path, scenario_hash)[0] in FINISHED_STATUSES
+
+
+def file_status(path: Path, scenario_hash: str) -> tuple[str | None, str]:
+    """``(status, message)`` of the results file ``path`` of the scenario
+    ``scenario_hash``; ``(None, "")`` when there is none (no file, unreadable, or of
+    another scenario)."""
     import h5py
 
     if not path.is_file():
-        return False
+        return None, ""
     try:
         with h5py.File(path, "r") as f:
             sha = f.attrs.get("scenario_sha256")
             status = f.attrs.get("status")
+            message = f.attrs.get("message", "")
     except (OSError, ValueError, KeyError):
-        return False
-    sha = sha.decode() if isinstance(sha, bytes) else sha
-    status = status.decode() if isinstance(status, bytes) else status
-    return sha == scenario_hash and status in FINISHED_STATUSES
+        return None, ""
+    sha, status, message = (v.decode() if isinstance(v, bytes) else v
+                            for v in (sha, status, message))
+    if sha != scenario_hash or not isinstance(status, str):
+        return None, ""
+    return status, str(message)
 
 
 def write_manifest(plan: Plan, folder: Path) -> Path:
@@ -159,12 +171,27 @@ def open_client(workers: int | None, scheduler: str | None, *,
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise TreadsimError(f"--workers must be >= 1 (got {n})")
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, env=dict(WORKER_ENV),
-                           silence_logs=logging.ERROR)
-    client = Client(cluster)
-    client.run(_ignore_interrupts)
+    client = cluster = None
+    try:
+        # a Ctrl-C while the cluster starts stops the study once it has started (then
+        # closed here): cut short, Dask's own close at exit fails with a traceback
+        with interrupts.deferred():
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, env=dict(WORKER_ENV),
+                                   silence_logs=_worker_log_level())
+            client = Client(cluster)
+            client.run(_ignore_interrupts)
+    except BaseException:
+        _close(client, cluster)
+        raise
     return client, cluster
+
+
+def _worker_log_level() -> int:
+    """The level of Dask's loggers in local workers: this process's own, at least ERROR
+    (the ``treadsim`` command sets CRITICAL without -v: a worker's heartbeat that fails
+    as the cluster closes after a Ctrl-C is not the user's business)."""
+    return max(logging.ERROR, logging.getLogger("distributed").getEffectiveLevel())
 
 
 def _unreachable(scheduler: str, err: BaseException, timeout: float) -> str:
@@ -236,7 +263,7 @@ def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
                                 retries=0)
             futures[fut] = r
         for fut in as_completed(list(futures)):
-            _record(fut, futures[fut], summary, folder)
+            _record(fut, futures.pop(fut), summary, folder)
             if progress is not None:
                 progress(summary.done, summary.failed, summary.remaining)
     except KeyboardInterrupt:
@@ -246,8 +273,29 @@ def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
     finally:
         if own:
             _close(client, cluster)
+        if summary.interrupted and _count_stopping(list(futures.values()), runs_dir,
+                                                   summary, folder) and progress:
+            progress(summary.done, summary.failed, summary.remaining)
         summary.seconds = time.perf_counter() - start
     return summary
+
+
+def _count_stopping(runs: list[Run], runs_dir: Path, summary: StudySummary,
+                    folder: Path) -> int:
+    """Count the ``runs`` not recorded when the study was interrupted whose file was
+    written meanwhile: a run already running is not stopped by the cancel (a worker's
+    thread cannot be), and its worker writes its file while the cluster closes. (A
+    run on a scheduler's workers may still end after this: the next call skips it.)
+    Returns how many it counted."""
+    counted = 0
+    for r in runs:
+        status, message = file_status(runs_dir / r.file_name, r.hash)
+        if status == "failed":
+            _fail(summary, r, message or "failed", folder)
+        elif status in FINISHED_STATUSES:
+            summary.done += 1
+        counted += status in FINISHED_STATUSES
+    return counted
 
 
 def _record(fut: Any, run: Run, summary: StudySummary, folder: Path) -> None:

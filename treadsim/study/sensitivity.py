@@ -174,9 +174,12 @@ def sensitivity_plan(design: str, saltelli: bool) -> str:
     if saltelli:
         return ("sensitivity: Sobol' indices S_i, S_Ti estimated from Saltelli's layout "
                 "(every run must finish)")
-    return (f"sensitivity: none: design {design} without sensitivity = true gives no "
-            "Sobol' indices (design = \"grid\", or design = \"sobol\" with sensitivity "
-            "= true, does)")
+    if design == "sobol":
+        return ("sensitivity: none: design sobol without sensitivity = true gives no "
+                "Sobol' indices (sensitivity = true lays the runs out for them: "
+                "N (d + 2) runs)")
+    return (f"sensitivity: none: design {design} gives no Sobol' indices (design = "
+            "\"grid\" does, or design = \"sobol\" with sensitivity = true)")
 
 
 def study_sensitivity(ds: Any) -> dict[str, Indices]:
