@@ -126,7 +126,13 @@ def _run(args: argparse.Namespace) -> int:
         print(f"treadsim: interrupted; finished runs are kept in {args.output / 'runs'}; "
               "run the same command again to resume", file=sys.stderr)
         return EXIT_FAILED
-    _write_collection(args.output)
+    try:
+        _write_collection(args.output)
+    except KeyboardInterrupt:   # the runs are all there; study.nc is written atomically
+        print(f"treadsim: interrupted while collecting; every run is in {args.output / 'runs'}"
+              f"; `treadsim study collect {args.output}` writes study.nc and study.csv",
+              file=sys.stderr)
+        return EXIT_FAILED
     return EXIT_FAILED if summary.failed else EXIT_OK
 
 

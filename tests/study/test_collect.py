@@ -42,6 +42,12 @@ def test_list_design_data_set_has_run_dim_labels_and_missing_runs(study_dir: Pat
     for r in plan.runs[:2]:                       # the third run is left unsolved
         solve_run(r.text, plan.source, str(out / RUNS / r.file_name))
     assert finished(out / RUNS / plan.runs[0].file_name, plan.runs[0].hash)
+    # the task run again (its worker died before the client had its result): the file
+    # written the first time stays as it is, and its status is returned
+    first = (out / RUNS / plan.runs[0].file_name).read_bytes()
+    again = solve_run(plan.runs[0].text, plan.source, str(out / RUNS / plan.runs[0].file_name))
+    assert again == {"status": "success", "message": "", "seconds": 0.0}
+    assert (out / RUNS / plan.runs[0].file_name).read_bytes() == first
     assert not finished(out / RUNS / plan.runs[0].file_name, plan.runs[1].hash)
     nc, csv, _ = collect(out)
     ds = xr.open_dataset(nc, engine="h5netcdf")

@@ -32,7 +32,8 @@ def client():
         yield c
 
 
-def test_eight_runs_resume_and_collect(study_dir: Path, client) -> None:
+def test_eight_runs_resume_and_collect(study_dir: Path, client, monkeypatch,
+                                       capsys) -> None:
     plan = expand(load_study(study_dir / "kb_mu.toml"))
     out = study_dir / "out"
     seen: list[tuple[int, int, int]] = []
@@ -82,6 +83,22 @@ def test_eight_runs_resume_and_collect(study_dir: Path, client) -> None:
     rows = csv.read_text(encoding="utf-8").splitlines()
     assert len(rows) == 1 + 8 * 5 and rows[0].startswith("tread_kb [N/m^2],friction_mu,")
     ds.close()
+    # the command on the finished study (no cluster: nothing to run), Ctrl-C while it
+    # collects: the runs are complete, so not "nothing written" (130) but exit 1
+    from treadsim.cli import main
+    from treadsim.study import collect as collect_module
+
+    def interrupted(folder):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(collect_module, "collect", interrupted)
+    code = main(["study", "run", str(study_dir / "kb_mu.toml"), "-o", str(out),
+                 "--no-progress"])
+    captured = capsys.readouterr()
+    assert code == 1
+    assert captured.out.startswith("study finished: 0 run(s) solved, 0 failed, 8 skipped")
+    assert captured.err == (f"treadsim: interrupted while collecting; every run is in "
+                            f"{out / RUNS}; `treadsim study collect {out}` writes study.nc "
+                            "and study.csv\n")
 
 
 def test_a_failing_run_is_recorded_and_the_study_goes_on(study_dir: Path, client) -> None:
@@ -98,3 +115,16 @@ def test_a_failing_run_is_recorded_and_the_study_goes_on(study_dir: Path, client
     assert (summary.done, summary.failed) == (1, 1)
     failures = json.loads((study_dir / "nx" / "failures.json").read_text())
     assert [f["index"] for f in failures] == [1] and failures[0]["message"]
+    # resumed: run 0, now a file of status "failed", is skipped but stays in the list;
+    # run 1 (raised, no file) is run again and fails again
+    import h5py
+
+    with h5py.File(study_dir / "nx" / RUNS / plan.runs[0].file_name, "r+") as f:
+        f.attrs["status"], f.attrs["message"] = "failed", "diverged at point 3"
+    again = run_study(plan, study_dir / "nx", client=client)
+    assert (again.done, again.failed, again.skipped) == (0, 1, 1)
+    failures = json.loads((study_dir / "nx" / "failures.json").read_text())
+    assert [(f["index"], f["hash"]) for f in failures] == [(0, plan.runs[0].hash),
+                                                          (1, plan.runs[1].hash)]
+    assert failures[0]["message"] == "diverged at point 3"
+    assert failures[0]["levels"] == ["8"]

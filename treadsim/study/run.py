@@ -9,7 +9,9 @@ Layout of the study folder ``DIR``:
   a temporary name beside it, ``fsync``, a rename), so a killed worker or a Ctrl-C never
   leaves a partial file. Its ``scenario_sha256`` is the run's hash.
 * ``DIR/failures.json``: the runs that raised or whose result failed, each with its
-  message (rewritten as the study goes; ``[]`` when none failed).
+  message (rewritten as the study goes; ``[]`` when none failed). A resumed study keeps
+  the failed runs it skips (their files have status ``failed``); a run that raised has
+  no file, is run again, and is listed again only if it raises again.
 
 Cluster: by default a :class:`distributed.LocalCluster` of ``workers`` processes (default:
 the cores), one thread each, and one numerical thread per worker (``NUMBA_NUM_THREADS``
@@ -24,11 +26,13 @@ ill-posed or failed: anything but interrupted) is skipped and counted. A run tha
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
+import signal
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,6 +76,8 @@ class StudySummary:
     interrupted: bool = False
     seconds: float = 0.0
     failures: list[dict[str, Any]] = field(default_factory=list)
+    earlier_failures: list[dict[str, Any]] = field(default_factory=list)
+    """Runs skipped with a ``failed`` file (an earlier call's), as in ``failures``."""
 
     @property
     def remaining(self) -> int:
@@ -89,12 +95,20 @@ def solve_run(text: str, source: str, target: str) -> dict[str, Any]:
     """Solve one run's scenario on one numerical thread and write ``target`` (atomically).
 
     Runs on a worker. Returns ``{"status", "message", "seconds"}``; an exception (a bad
-    scenario, a full disk) reaches the client as the task's error.
+    scenario, a full disk) reaches the client as the task's error. When ``target`` is
+    already a finished file of this scenario, it is kept and its status returned
+    (``seconds`` 0): Dask runs a task again when the worker holding its result dies
+    before the client has it, and the file written the first time must stay as it is.
     """
+    import hashlib
+
     from ..hdf5 import result_image
     from ..solve import loads_scenario, solve
 
     t0 = time.perf_counter()
+    status, message = file_status(Path(target), hashlib.sha256(text.encode()).hexdigest())
+    if status in FINISHED_STATUSES:
+        return {"status": status, "message": message, "seconds": 0.0}
     result = solve(loads_scenario(text, source=source), threads=1, quiet=True)
     publish_bytes(result_image(result), Path(target), overwrite=True)
     return {"status": str(result.status), "message": result.message,
@@ -172,19 +186,40 @@ def open_client(workers: int | None, scheduler: str | None, *,
     if n < 1:
         raise TreadsimError(f"--workers must be >= 1 (got {n})")
     client = cluster = None
+    before = interrupts.caught_signal()
     try:
         # a Ctrl-C while the cluster starts stops the study once it has started (then
         # closed here): cut short, Dask's own close at exit fails with a traceback
         with interrupts.deferred():
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, env=dict(WORKER_ENV),
-                                   silence_logs=_worker_log_level())
+            with _sigint_blocked():
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, env=dict(WORKER_ENV),
+                                       silence_logs=_worker_log_level())
             client = Client(cluster)
             client.run(_ignore_interrupts)
-    except BaseException:
+    except BaseException as err:
         _close(client, cluster)
+        signum = interrupts.caught_signal()
+        if isinstance(err, Exception) and signum is not None and signum != before:
+            raise interrupts.Interrupted(signum) from None   # the start failed of it
         raise
     return client, cluster
+
+
+@contextlib.contextmanager
+def _sigint_blocked() -> Iterator[None]:
+    """SIGINT blocked in this thread for the block: the threads that the cluster starts
+    in it, and the worker processes they spawn, inherit the mask and never see a Ctrl-C
+    (sent to the whole process group, it would cut a worker's start with a traceback of
+    its own); a SIGINT that came meanwhile is delivered to this process at the end."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _worker_log_level() -> int:
@@ -239,8 +274,15 @@ def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
     """
     start = time.perf_counter()
     runs_dir = folder / RUNS
-    todo = [r for r in plan.runs if not finished(runs_dir / r.file_name, r.hash)]
-    summary = StudySummary(total=len(plan.runs), skipped=len(plan.runs) - len(todo))
+    todo, earlier = [], []
+    for r in plan.runs:
+        status, message = file_status(runs_dir / r.file_name, r.hash)
+        if status not in FINISHED_STATUSES:
+            todo.append(r)
+        elif status == "failed":
+            earlier.append(_failure(r, message or "failed"))
+    summary = StudySummary(total=len(plan.runs), skipped=len(plan.runs) - len(todo),
+                           earlier_failures=earlier)
     logger.info("%d run(s) to solve, %d skipped", len(todo), summary.skipped)
     if progress is not None:
         progress(0, 0, summary.remaining)
@@ -314,14 +356,21 @@ def _record(fut: Any, run: Run, summary: StudySummary, folder: Path) -> None:
 
 def _fail(summary: StudySummary, run: Run, message: str, folder: Path) -> None:
     summary.failed += 1
-    summary.failures.append({"index": run.index, "hash": run.hash, "message": message,
-                             "levels": [lv.label for lv in run.levels]})
+    summary.failures.append(_failure(run, message))
     logger.warning("run %d (%s) failed: %s", run.index, run.hash[:12], message)
     _write_failures(folder, summary)
 
 
+def _failure(run: Run, message: str) -> dict[str, Any]:
+    return {"index": run.index, "hash": run.hash, "message": message,
+            "levels": [lv.label for lv in run.levels]}
+
+
 def _write_failures(folder: Path, summary: StudySummary) -> None:
-    publish_bytes(json.dumps(summary.failures, indent=1).encode(), folder / FAILURES,
+    """``failures.json``: the earlier calls' failed runs (skipped now), then this one's,
+    in run order."""
+    rows = sorted(summary.earlier_failures + summary.failures, key=lambda f: f["index"])
+    publish_bytes(json.dumps(rows, indent=1).encode(), folder / FAILURES,
                   overwrite=True)
 
 
