@@ -98,3 +98,8 @@ def test_study_sensitivity_of_a_saltelli_layout(study_dir: Path) -> None:
     assert ix.factors == ("tread_kb", "friction_mu")
     np.testing.assert_allclose(ix.first, [s_kb, 1 - s_kb], atol=0.01)
     np.testing.assert_allclose(ix.total, [s_kb, 1 - s_kb], atol=0.01)
+    # the same output 1000 higher (as a peak side force sits far from zero): the same
+    # indices (before the estimator was centred, S_mu came out 0.737 instead of 0.590)
+    far = saltelli_indices(y + 1000.0, 2)
+    np.testing.assert_allclose(far.first, ix.first, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(far.total, ix.total, rtol=1e-9, atol=0)

@@ -18,7 +18,9 @@ Two estimators:
 * :func:`saltelli_indices`, for sampled inputs laid out as Saltelli's matrices
   (:func:`saltelli_samples`): ``A`` and ``B`` (``N x d``, independent) and ``AB_i``
   (``A`` with its column ``i`` from ``B``); with ``f_A``, ``f_B``, ``f_ABi`` the outputs
-  and ``V`` the variance of ``f_A`` and ``f_B`` together:
+  and ``V`` the variance of ``f_A`` and ``f_B`` together (every ``f`` first less the
+  mean of ``f_A`` and ``f_B``, so that an offset does not add to the first-order
+  estimator's error):
 
   .. math::
 
@@ -117,7 +119,8 @@ def saltelli_rows(a: FloatArray, b: FloatArray) -> FloatArray:
 
 def saltelli_indices(y: ArrayLike, d: int, factors: Sequence[str] | None = None) -> Indices:
     """Indices from the outputs ``y`` of :func:`saltelli_rows` (length ``n (d + 2)``),
-    by the estimators of the module docstring.
+    by the estimators of the module docstring, on ``y`` less the mean of ``f_A`` and
+    ``f_B`` (so that a constant added to ``y`` changes nothing).
 
     Raises:
         ValueError: a length that is not a multiple of ``d + 2``, or a NaN.
@@ -128,6 +131,10 @@ def saltelli_indices(y: ArrayLike, d: int, factors: Sequence[str] | None = None)
     if not np.all(np.isfinite(f)):
         raise ValueError("every output must be finite")
     n = f.size // (d + 2)
+    # centred on the mean of f_A and f_B: the first-order estimator's expectation does not
+    # depend on a constant added to f, but its sampling error grows with it (an output
+    # of 71 +- 3 N, a peak side force, would swamp it); centring removes that
+    f = f - float(np.mean(f[:2 * n]))
     fa, fb = f[:n], f[n:2 * n]
     v = float(np.var(np.concatenate([fa, fb])))
     first, total = np.zeros(d), np.zeros(d)
