@@ -154,3 +154,20 @@ def test_check_says_which_designs_give_no_sensitivity(study_dir: Path, capsys, d
     assert lines[0].startswith("sensitivity: none: ") == none
     if none:
         assert lines[0].startswith(f"sensitivity: none: design {design} ")
+
+
+def test_a_file_in_the_way_of_the_folder_fails_before_any_cluster(study_dir: Path, capsys,
+                                                                  monkeypatch) -> None:
+    from treadsim.study import run as run_module
+
+    def no_cluster(*args, **kwargs):
+        raise AssertionError("a cluster was started for a folder that cannot be made")
+    monkeypatch.setattr(run_module, "open_client", no_cluster)
+    in_the_way = study_dir / "out"
+    in_the_way.write_text("not a folder", encoding="utf-8")
+    for out in (in_the_way, in_the_way / "deeper"):
+        code = main(["study", "run", str(study_dir / "kb_mu.toml"), "-o", str(out),
+                     "--no-progress"])
+        assert code == 2
+        assert capsys.readouterr().err == f"treadsim: {in_the_way}: Not a directory (ENOTDIR)\n"
+    assert in_the_way.read_text(encoding="utf-8") == "not a folder"

@@ -289,6 +289,7 @@ def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
     own = client is None and bool(todo)
     cluster = None
     if own:   # before anything is written: a scheduler out of reach leaves the folder
+        _check_folder(folder)     # and a folder that cannot be made fails before it
         client, cluster = open_client(workers, scheduler, connect_timeout=connect_timeout)
     futures: dict[Any, Run] = {}
     try:
@@ -320,6 +321,23 @@ def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
             progress(summary.done, summary.failed, summary.remaining)
         summary.seconds = time.perf_counter() - start
     return summary
+
+
+def _check_folder(folder: Path) -> None:
+    """Raise the :class:`OSError` that making ``folder/runs`` and writing in it would
+    raise (a file in the way, no write permission), without writing anything."""
+    import errno
+
+    for path in (folder, folder / RUNS):
+        if path.exists() and not path.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(path))
+    existing = folder / RUNS
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(existing))
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(existing))
 
 
 def _count_stopping(runs: list[Run], runs_dir: Path, summary: StudySummary,
