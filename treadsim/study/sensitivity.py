@@ -18,7 +18,9 @@ Two estimators:
 * :func:`saltelli_indices`, for sampled inputs laid out as Saltelli's matrices
   (:func:`saltelli_samples`): ``A`` and ``B`` (``N x d``, independent) and ``AB_i``
   (``A`` with its column ``i`` from ``B``); with ``f_A``, ``f_B``, ``f_ABi`` the outputs
-  and ``V`` the variance of ``f_A`` and ``f_B`` together:
+  and ``V`` the variance of ``f_A`` and ``f_B`` together (every ``f`` first less the
+  mean of ``f_A`` and ``f_B``, so that an offset does not add to the first-order
+  estimator's error):
 
   .. math::
 
@@ -45,7 +47,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Indices", "grid_indices", "saltelli_samples", "saltelli_indices",
+__all__ = ["Indices", "sensitivity_plan", "grid_indices", "saltelli_samples", "saltelli_indices",
            "ishigami", "ishigami_indices", "study_sensitivity", "sensitivity_figure"]
 
 FloatArray = NDArray[np.float64]
@@ -117,7 +119,8 @@ def saltelli_rows(a: FloatArray, b: FloatArray) -> FloatArray:
 
 def saltelli_indices(y: ArrayLike, d: int, factors: Sequence[str] | None = None) -> Indices:
     """Indices from the outputs ``y`` of :func:`saltelli_rows` (length ``n (d + 2)``),
-    by the estimators of the module docstring.
+    by the estimators of the module docstring, on ``y`` less the mean of ``f_A`` and
+    ``f_B`` (so that a constant added to ``y`` changes nothing).
 
     Raises:
         ValueError: a length that is not a multiple of ``d + 2``, or a NaN.
@@ -128,6 +131,10 @@ def saltelli_indices(y: ArrayLike, d: int, factors: Sequence[str] | None = None)
     if not np.all(np.isfinite(f)):
         raise ValueError("every output must be finite")
     n = f.size // (d + 2)
+    # centred on the mean of f_A and f_B: the first-order estimator's expectation does not
+    # depend on a constant added to f, but its sampling error grows with it (an output
+    # of 71 +- 3 N, a peak side force, would swamp it); centring removes that
+    f = f - float(np.mean(f[:2 * n]))
     fa, fb = f[:n], f[n:2 * n]
     v = float(np.var(np.concatenate([fa, fb])))
     first, total = np.zeros(d), np.zeros(d)
@@ -161,6 +168,25 @@ def ishigami_indices(a: float = 7.0, b: float = 0.1) -> tuple[FloatArray, FloatA
 
 OUTPUTS = ("peak_Fy", "cornering_stiffness", "abrasion_loss_total")
 """The outputs analysed when the data set has them."""
+
+
+def sensitivity_plan(design: str, saltelli: bool) -> str:
+    """One line saying which Sobol' indices a study of ``design`` gives (``saltelli``:
+    ``sensitivity = true``, Saltelli's layout): the line that ``treadsim study check``
+    and ``study run`` / ``collect`` print; ``"sensitivity: none ..."`` for a ``list``,
+    ``lhs`` or ``sobol`` design without ``sensitivity = true``."""
+    if design == "grid":
+        return ("sensitivity: Sobol' indices S_i, S_Ti, exact over the grid's levels "
+                "(every cell must finish)")
+    if saltelli:
+        return ("sensitivity: Sobol' indices S_i, S_Ti estimated from Saltelli's layout "
+                "(every run must finish)")
+    if design == "sobol":
+        return ("sensitivity: none: design sobol without sensitivity = true gives no "
+                "Sobol' indices (sensitivity = true lays the runs out for them: "
+                "N (d + 2) runs)")
+    return (f"sensitivity: none: design {design} gives no Sobol' indices (design = "
+            "\"grid\" does, or design = \"sobol\" with sensitivity = true)")
 
 
 def study_sensitivity(ds: Any) -> dict[str, Indices]:
