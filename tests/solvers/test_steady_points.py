@@ -97,6 +97,17 @@ def test_default_schedule_follows_size_and_threads():
     assert rigid_points.schedule(1, 3, big, threads=2) == "serial"
 
 
+@pytest.mark.parametrize("n_rows", [1, 3, 4, 5, 20, 21])
+@pytest.mark.parametrize("per_row", [False, True])
+def test_items_cover_every_row_of_every_point_once(n_rows, per_row):
+    items = rigid_points._items(3, n_rows, per_row)
+    covered = [(p, j) for p, lo, hi in items for j in range(lo, hi)]
+    assert covered == [(p, j) for p in range(3) for j in range(n_rows)]
+    assert np.all(items[:, 2] > items[:, 1])
+    per_point = len(items) // 3
+    assert per_point == (n_rows if per_row else min(rigid_points.POINT_PIECES, n_rows))
+
+
 def _problem(loop: str, seed: int = 3):
     """A 5 x 12 grid (parabolic rows, entry at the front cell) for ``loop``."""
     rng = np.random.default_rng(seed)

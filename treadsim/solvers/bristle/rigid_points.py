@@ -91,12 +91,24 @@ def _call(kernel, how: str, args: tuple, items: NDArray[np.int64], row_out: Floa
         numba.set_num_threads(threads)
 
 
+POINT_PIECES = 4
+"""Work items per point of a batch run points-in-parallel: each point's rows in this many
+ranges, so that the last items of a call are small and a thread on a core that another
+process keeps busy holds up the call for a quarter of a point, not a whole one."""
+
+
 def _items(n_points: int, n_rows: int, per_row: bool) -> NDArray[np.int64]:
     """Work items (n_items, 3) = (point, first row, end row): every row of every point
-    (``per_row``), else every point whole."""
+    (``per_row``), else every point in :data:`POINT_PIECES` ranges of rows (fewer when it
+    has fewer rows), in point order. The rows of a point are summed in order after all
+    items are done, so the split does not change a bit."""
     if not per_row:
-        items = np.zeros((n_points, 3), dtype=np.int64)
-        items[:, 0], items[:, 2] = np.arange(n_points), n_rows
+        pieces = min(POINT_PIECES, n_rows)
+        edges = np.arange(pieces + 1, dtype=np.int64) * n_rows // pieces
+        items = np.zeros((n_points * pieces, 3), dtype=np.int64)
+        items[:, 0] = np.repeat(np.arange(n_points), pieces)
+        items[:, 1] = np.tile(edges[:-1], n_points)
+        items[:, 2] = np.tile(edges[1:], n_points)
         return items
     items = np.zeros((n_points * n_rows, 3), dtype=np.int64)
     items[:, 0] = np.repeat(np.arange(n_points), n_rows)
