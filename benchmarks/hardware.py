@@ -10,11 +10,18 @@ kernel version:
 
 The limit is computed for both and ``applies`` says which one the measured kernel runs
 (``_advance_row_coulomb`` present or not). Counts are per update of a loaded cell that
-is not the entry cell (the common case), read from the source and checked against the
-assembly Numba emits (``inspect_asm``): scalar instructions on xmm registers, no packed
-(vector) arithmetic in either path.
+is not the entry cell (the common case), read from the source. When they were counted,
+the assembly Numba emitted (``inspect_asm``) had scalar instructions on xmm registers and
+no packed (vector) arithmetic in either path, and the scalar limit below was an upper
+bound of the kernel. That no longer holds for the fast path: since issue 14 it runs each
+contiguous run of a row over 1-D views (:func:`treadsim_kernels.row_pieces.radial_run`,
+also the row loop of ``treadsim_kernels.advance_points``), which LLVM vectorises (packed
+``vsqrtpd``/``vdivpd``, contiguous loads). Its instruction mix per update is the one
+below, but executed several cells per instruction, so ``fraction_of_scalar_limit`` can
+exceed 1; the bound that applies to it is ``vector_limit_updates_per_s`` (the minimal
+update on the SIMD units).
 
-Fast path, as compiled (``fastmath`` with ``contract``: an FMA is one instruction):
+Fast path, per update (``fastmath`` with ``contract``: an FMA is one instruction):
 
     qk = qz q_scale / k ; x_i + dx/2 ; vsy (FMA) ; etx = ex - vsx dt ; ety (FMA)
     e2 = etx^2 + ety^2 (mul + FMA) ; bound = mu qk ; bound^2 ; lim = mu qk    10 instr
