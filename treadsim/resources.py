@@ -44,7 +44,9 @@ Memory (bytes; what the code allocates today, counted array by array):
   fields and outputs (:data:`TRANSIENT_STEP_BYTES`, :data:`ELASTIC_STEP_BYTES`).
 * fields (``fields = true``, ``FieldStore``): per point and bristle ``ex``, ``ey``, ``qz``,
   ``vsx``, ``vsy``, ``limit`` (6 x 8 B), ``stick`` (1 B), with ``[thermal]`` the tip
-  temperature (8 B); per point the cell centres (8 B x (n_x + n_y)).
+  temperature (8 B), for a steady point on a rigid carcass the power density and the
+  tips' sliding velocity (3 x 8 B) and with ``[wear]`` the wear rate (8 B); per point the
+  cell centres (8 B x (n_x + n_y)).
 * results: 8 B per series and point (:data:`RESULT_SERIES` series; more with an elastic
   carcass, ``[thermal]``, ``[wear]``, for a transient's distance and time), kept for every
   test to the end; the steady driver's own per-point arrays while a test runs
@@ -55,8 +57,8 @@ Memory (bytes; what the code allocates today, counted array by array):
 
 Agreement with a measurement: the estimated peak against the tracemalloc peak of
 ``treadsim.solve`` (NumPy allocations are traced; the kernels allocate nothing), measured
-2026-12-16 on this machine. Not fitted: rigid 400 x 50, 4 points with fields 5.36 MiB
-estimated / 5.35 MiB measured; rigid 2000 x 200, 2 points 31.2 / 31.1 MiB (the
+2026-12-16 on this machine. Not fitted: rigid 400 x 50, 4 points with fields 7.19 MiB
+estimated / 7.55 MiB measured (2026-12-24, with the tips' velocity maps); rigid 2000 x 200, 2 points 31.2 / 31.1 MiB (the
 per-bristle terms; ``tests/solvers/test_resources.py`` repeats the first). The per-point
 and per-step constants were fitted to: 5000 points at 20 x 2, 1.65 / 1.52 MiB; a 2 m
 transient at 100 x 10 (27028 steps), 20.9 / 20.7 MiB; elastic 200 x 20, 3 points,
@@ -148,6 +150,8 @@ BRISTLE_SCRATCH = {"rigid": 48, "elastic": 64, "thermal": 48 + 32, "grid": 33, "
 200 x 20), building a grid, storing a point's fields."""
 FIELD_BYTES_PER_BRISTLE = 6 * 8 + 1       # ex, ey, qz, vsx, vsy, limit; stick
 THERMAL_FIELD_BYTES = 8                   # tip temperature
+REPLAY_FIELD_BYTES = 3 * 8                # rigid steady: power density, tip_vx, tip_vy
+WEAR_FIELD_BYTES = 8                      # rigid steady with [wear]: wear rate
 RESULT_SERIES = 13                        # 5 inputs, fx fy fz mz trail stick power a
 RESULT_POINT_BYTES = RESULT_SERIES * 8 + 8 + 1    # + passes int64, converged bool
 STEADY_POINT_BYTES = 200
@@ -385,6 +389,8 @@ def estimate_test(scenario: Scenario, index: int) -> TestEstimate:
     fields = 0
     if test.fields:
         per = FIELD_BYTES_PER_BRISTLE + (THERMAL_FIELD_BYTES if th is not None else 0)
+        if not elastic:         # the maps of the replayed step (solvers/bristle/patch_step)
+            per += REPLAY_FIELD_BYTES + (WEAR_FIELD_BYTES if scenario.wear is not None else 0)
         fields = points * (bristles * per + 8 * (n_x + n_y))
     results = points * _result_point_bytes(scenario, transient=False)
     work = points * STEADY_POINT_BYTES

@@ -51,8 +51,9 @@ def test_small_grid_counts_and_state_bytes_by_hand():
 def test_fields_bytes_by_hand():
     tests = steady_test(slip_angle=THREE_ANGLES, extra="fields = true\n")
     est = estimate_scenario(read_only(_text(10, 4, tests), "s.toml")).tests[0]
-    # ex, ey, qz, vsx, vsy, limit float64 and stick bool per point and cell; x and y
-    assert est.fields_bytes == 3 * (40 * (6 * 8 + 1) + 8 * (10 + 4))
+    # ex, ey, qz, vsx, vsy, limit float64 and stick bool per point and cell, and on this
+    # rigid carcass the power density, tip_vx, tip_vy float64; x and y
+    assert est.fields_bytes == 3 * (40 * (6 * 8 + 1 + 3 * 8) + 8 * (10 + 4))
 
 
 def test_elastic_counts_expected_passes_and_max_passes():

@@ -23,7 +23,7 @@ import treadsim
 from treadsim import interrupts
 from treadsim.result import Status
 from treadsim.solvers.bristle import rigid_points, steady_batch
-from treadsim.validation.builders import COULOMB, EXPONENTIAL, scenario_text
+from treadsim.validation.builders import COULOMB, EXPONENTIAL, FLAT, LAT100, scenario_text
 
 SWEEP = ('[[test]]\nname = "sweep"\nspeed = "3.7 km/h"\nload = "65 N"\nslip_ratio = 0.0\n'
          'slip_angle = { start = "0 deg", stop = "40 deg", num = 9 }\nfields = true\n')
@@ -31,10 +31,51 @@ LOADS = ('[[test]]\nname = "loads"\nspeed = "3.7 km/h"\nslip_ratio = 0.02\n'
          'slip_angle = "5 deg"\nload = { start = "30 N", stop = "90 N", num = 5 }\n')
 
 
-def _scenario(friction: str, tread_extra: str = "", steady: str | None = None):
-    return treadsim.loads_scenario(scenario_text(24, SWEEP + LOADS, ny=5, friction=friction,
+FREE = ('[[test]]\nname = "free"\nspeed = "3.7 km/h"\nload = "65 N"\nslip_ratio = "free"\n'
+        'slip_angle = { start = "0 deg", stop = "40 deg", num = 9 }\nfields = true\n')
+"""A freely rolling sweep (:class:`FreeBatch`): each point iterates on its slip ratio."""
+
+
+def _scenario(friction: str, tread_extra: str = "", steady: str | None = None,
+              tests: str = SWEEP + LOADS, machine: str = FLAT):
+    return treadsim.loads_scenario(scenario_text(24, tests, ny=5, friction=friction,
                                                  tread_extra=tread_extra,
-                                                 steady_state=steady))
+                                                 steady_state=steady, machine=machine))
+
+
+def _free_rolling_scenario(folder):
+    """:data:`FREE` on the LAT100 with a pressure map higher on one side (as
+    ``test_bristle.test_free_rolling_drives_fx_to_zero``): the disk's spin slips the rows
+    longitudinally in opposite senses, so F_x(kappa = 0) != 0 and the points iterate."""
+    rows = ["x [mm],y [mm],pressure [kPa]"]
+    for x in np.linspace(-3.7, 3.7, 9):
+        for y in np.linspace(-9, 9, 7):
+            rows.append(f"{x},{y},{(1 - (x / 3.7) ** 2) * (1.5 + y / 9) * 100}")
+    (folder / "p.csv").write_text("\n".join(rows) + "\n")
+    path = folder / "free.toml"
+    path.write_text(scenario_text(24, FREE, ny=5, pressure='{ map = "p.csv" }',
+                                  machine=LAT100))
+    return treadsim.load_scenario(path)
+
+
+@pytest.mark.parametrize("how", ["points", "rows", "serial"])
+def test_free_rolling_batches_are_bitwise_the_serial_driver(how, monkeypatch, tmp_path):
+    """The points' secant iterations in lockstep, one kernel call per iteration: every
+    point's slip ratio, forces, passes and fields are the serial driver's bits; F_x
+    vanishes at each (|F_x| <= 1e-7 mu F_z, the iteration's own stopping test)."""
+    scenario = _free_rolling_scenario(tmp_path)
+    serial = treadsim.solve(scenario, threads=1, quiet=True)
+    test = serial.tests[0]
+    assert np.all(np.abs(test.fx) <= 1e-7 * 1.2 * 65.0) and np.all(test.converged)
+    assert np.all(test.passes >= 3) and np.all(test.slip_ratio != 0.0)   # secant steps
+    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: how)
+    calls = []
+    run = steady_batch.run_points
+    monkeypatch.setattr(steady_batch, "run_points",
+                        lambda *a: calls.append(len(a[0])) or run(*a))
+    batched = treadsim.solve(scenario, threads=2, quiet=True)
+    assert len(calls) >= 3 and max(calls) >= 2, "no lockstep batch ran"
+    assert_bitwise_equal(serial, batched, f"free rolling, {how}")
 
 
 CASES = {

@@ -87,17 +87,24 @@ def tip_velocity(before: BristleState, ex_after: FloatArray, ey_after: FloatArra
     ``ex_after``, ``ey_after`` (n_y, n_x) [m] the kernel wrote (storage order, phase
     p + 1), at the slip field ``coeffs`` (module docstring); 0 in unloaded cells."""
     g = setup.grid
-    n_x = g.n_x
-    cell = np.arange(n_x)
-    k = (cell + before.phase + 1) % n_x                  # storage of cell i after the step
-    entering = cell[None, :] == g.entry[:, None]
-    share = np.where(entering, g.entry_frac[:, None], 1.0)
-    h = share * dt
-    x_mid = g.x[None, :] + 0.5 * setup.params[L.P_DX] * share
-    old_x = np.where(entering, 0.0, before.ex[:, k])
-    old_y = np.where(entering, 0.0, before.ey[:, k])
-    v = np.empty((g.n_y, n_x, 2))
-    v[..., 0] = coeffs.c_x + coeffs.spin * g.y[:, None] + (ex_after[:, k] - old_x) / h
-    v[..., 1] = coeffs.c_y - coeffs.spin * x_mid + (ey_after[:, k] - old_y) / h
-    loaded = (setup.qz > 0.0) & (cell[None, :] <= g.entry[:, None])
-    return np.where(loaded[..., None], v, 0.0)
+    cell = np.arange(g.n_x)
+    k = (cell + before.phase + 1) % g.n_x                # storage of cell i after the step
+    v = np.empty((g.n_y, g.n_x, 2))
+    # behind the entry cell: h = dt, x_mid = x_i + dx/2 (the entry cells are redone below)
+    v[..., 0] = ex_after[:, k]
+    v[..., 0] -= before.ex[:, k]
+    v[..., 0] *= 1.0 / dt
+    v[..., 0] += (coeffs.c_x + coeffs.spin * g.y)[:, None]
+    v[..., 1] = ey_after[:, k]
+    v[..., 1] -= before.ey[:, k]
+    v[..., 1] *= 1.0 / dt
+    v[..., 1] += coeffs.c_y - coeffs.spin * (g.x + 0.5 * setup.params[L.P_DX])
+    # the bristle entering row j in cell entry[j]: e_old = 0, h = f_j dt
+    rows = np.flatnonzero((g.entry >= 0) & (g.entry < g.n_x))
+    i = g.entry[rows]
+    f = g.entry_frac[rows]
+    v[rows, i, 0] = (coeffs.c_x + coeffs.spin * g.y[rows]) + ex_after[rows, k[i]] / (f * dt)
+    v[rows, i, 1] = (coeffs.c_y - coeffs.spin * (g.x[i] + 0.5 * f * setup.params[L.P_DX])
+                     + ey_after[rows, k[i]] / (f * dt))
+    v[(setup.qz <= 0.0) | (cell[None, :] > g.entry[:, None])] = 0.0
+    return v

@@ -47,11 +47,11 @@ from .binding import (
     thermal_steps,
 )
 from .fields import FieldStore
-from .steady_batch import PointBatch, adopt, batchable
+from .steady_batch import FreeBatch, PointBatch, adopt, adopt_state, batchable
 from .tread_heat import abrasion, test_heat, with_programme
 
 __all__ = ["MAX_ALTERNATIONS", "FX_TOLERANCE", "MAX_FREE_ITER", "PointOut", "solve_steady",
-           "steady_state", "free_rolling", "steady_carcass", "steady_shifts",
+           "steady_state", "free_rolling", "FreeRolling", "steady_carcass", "steady_shifts",
            "stick_slip_alternations", "chatter_note"]
 
 logger = logging.getLogger(__name__)
@@ -138,10 +138,23 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
         if progress:
             progress(1)
 
+    can_batch = batchable(scenario, pts, heat is not None)
     batch = (PointBatch(scenario, test, pts, lambda fz: _steady_setup(scenario, fz, grids))
-             if batchable(scenario, pts, heat is not None) else None)
+             if can_batch and not pts.free_rolling else None)
+    free = (FreeBatch(scenario, test, pts, lambda fz: _steady_setup(scenario, fz, grids))
+            if can_batch and pts.free_rolling else None)
     try:
         while done < n:
+            if free is not None:
+                with deferred():            # a signal waits for the batch's points
+                    solved = free.run(done)
+                    for point in solved:
+                        adopt_state(state, point.state)
+                        half[done] = point.setup.grid.a
+                        finish(done, point.out, point.setup)
+                        done += 1
+                if solved:
+                    continue
             if batch is not None:
                 with deferred():            # a signal waits for the batch's points
                     whole = True
@@ -261,12 +274,20 @@ def _point(scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
     speed, alpha = float(pts.speed[p]), float(pts.slip_angle[p])
     camber = float(pts.camber[p])
 
+    # a rigid carcass's pass does not depend on the bristles it starts from, only on the
+    # ring-buffer phase: each solve of a freely rolling point starts at phase 0, so that
+    # its bits do not depend on how many solves the points before it took (batches of
+    # points in lockstep take the same solves, steady_batch.FreeBatch)
+    fixed_phase = pts.free_rolling and setup.carcass is None and setup.thermal is None
+
     def solve_at(kappa: float) -> PointOut:
         v_r = rolling_speed(speed, alpha, kappa)
         if not v_r > 0.0:
             raise PointFailure(f"slip ratio {kappa:.6g} leaves no forward rolling speed")
         coeffs = slip_coefficients(scenario.machine, scenario.wheel, speed, alpha, camber,
                                    test.path_curvature, v_r)
+        if fixed_phase:
+            state.phase = 0
         return steady_state(state, setup, coeffs, setup.grid.dx / v_r,
                             scenario.steady_state.max_passes,
                             scenario.steady_state.tolerance, kappa)
@@ -337,35 +358,59 @@ def steady_state(state: BristleState, setup: KernelSetup, coeffs: SlipCoefficien
 
 
 def free_rolling(solve_at: Callable[[float], PointOut], setup: KernelSetup) -> PointOut:
-    """Secant iteration on the slip ratio until |F_x| <= FX_TOLERANCE mu(0) F_z."""
-    limit = FX_TOLERANCE * setup.mu0 * setup.fz
-    k0, out0 = 0.0, solve_at(0.0)
-    passes = out0.passes
-    if not out0.converged or abs(out0.totals.fx) <= limit:
-        return out0
-    # slip stiffness of the brush, k_x (2a)^2 (2b) / 2, for the first step
-    g = setup.grid
-    c_x = setup.k_x * 2.0 * g.a**2 * 2.0 * g.b
-    k1 = -out0.totals.fx / c_x
-    f0 = out0.totals.fx
-    for _ in range(MAX_FREE_ITER):
-        out1 = solve_at(k1)
-        passes += out1.passes
-        f1 = out1.totals.fx
-        if not out1.converged:
-            out1.passes = passes
-            return out1
-        if abs(f1) <= limit:
-            out1.passes = passes
-            return out1
-        if f1 == f0:
-            break
-        k0, k1, f0 = k1, k1 - f1 * (k1 - k0) / (f1 - f0), f1
-        k1 = max(k1, -0.99)
-    out1.converged = False
-    out1.passes = passes
-    out1.message = f"free rolling: F_x did not vanish (last slip ratio {k1:.6g})"
-    return out1
+    """Secant iteration on the slip ratio until |F_x| <= FX_TOLERANCE mu(0) F_z
+    (:class:`FreeRolling`, one solve at a time)."""
+    iteration = FreeRolling(setup)
+    while iteration.result is None:
+        iteration.take(solve_at(iteration.kappa))
+    return iteration.result
+
+
+class FreeRolling:
+    """The free-rolling secant iteration of one point as a state machine: solve the point
+    at :attr:`kappa`, hand the solution to :meth:`take`, until :attr:`result` is set.
+    The serial driver (:func:`free_rolling`) and the batches of
+    :mod:`.steady_batch` (several points in lockstep) take the same steps."""
+
+    def __init__(self, setup: KernelSetup) -> None:
+        self.limit = FX_TOLERANCE * setup.mu0 * setup.fz
+        g = setup.grid
+        # slip stiffness of the brush, k_x (2a)^2 (2b) / 2, for the first step
+        self.c_x = setup.k_x * 2.0 * g.a**2 * 2.0 * g.b
+        self.kappa = 0.0            # the slip ratio to solve next
+        self.result: PointOut | None = None
+        self.passes = 0
+        self.steps = -1             # secant steps taken (-1: the first solve, at 0)
+        self.k0 = 0.0
+        self.f0 = 0.0
+
+    def take(self, out: PointOut) -> None:
+        """The solution at :attr:`kappa`: set :attr:`result`, or the next slip ratio."""
+        self.passes += out.passes
+        f1 = out.totals.fx
+        if not out.converged or abs(f1) <= self.limit:
+            out.passes = self.passes
+            self.result = out
+            return
+        if self.steps < 0:
+            self.k0, self.f0, self.steps = 0.0, f1, 0
+            self.kappa = -f1 / self.c_x
+            return
+        if f1 == self.f0:
+            self._fail(out)
+            return
+        k1 = self.kappa
+        self.k0, self.kappa, self.f0 = k1, max(k1 - f1 * (k1 - self.k0) / (f1 - self.f0),
+                                               -0.99), f1
+        self.steps += 1
+        if self.steps >= MAX_FREE_ITER:
+            self._fail(out)
+
+    def _fail(self, out: PointOut) -> None:
+        out.converged = False
+        out.passes = self.passes
+        out.message = f"free rolling: F_x did not vanish (last slip ratio {self.kappa:.6g})"
+        self.result = out
 
 
 def chatter_note(scenario: Scenario, test: SteadyTest, alternations: NDArray[np.int64]) -> str:

@@ -15,11 +15,18 @@ the next 1, 2, 4, ... (at most 64) points after each further such point before b
 resume (a chattering stretch of a sweep wastes at most one batch per doubling). A point
 that cannot be solved (no rolling speed) ends a batch before it. Every point is bitwise
 the serial driver's: the same totals, bristles, phase and row powers.
+
+Freely rolling points (:class:`FreeBatch`) iterate on their slip ratio
+(:class:`.steady.FreeRolling`); each solve of such a point starts at phase 0 in the serial
+driver too, so a batch runs the next points' secant iterations in lockstep, one kernel
+call per iteration for the points still iterating, and each point's solves, passes and
+bits are the serial driver's.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numba
 
@@ -29,15 +36,20 @@ from ...slip_field import SlipCoefficients, rolling_speed, slip_coefficients
 from .binding import BristleState, KernelSetup, drive_steps
 from .rigid_points import BATCH_UPDATES, PointRun, run_points
 
-__all__ = ["PointBatch", "BatchPoint", "batchable", "adopt"]
+if TYPE_CHECKING:
+    from .steady import FreeRolling, PointOut
+
+__all__ = ["PointBatch", "BatchPoint", "FreeBatch", "FreePoint", "batchable", "adopt",
+           "adopt_state"]
 
 
 def batchable(scenario: Scenario, pts: TestPoints, heated: bool) -> bool:
     """True when the points of a steady test can run in batches: a rigid carcass, no
-    flash heating, slip ratios given (free rolling iterates point by point), more than
-    one thread, and two points fitting into one batch (:data:`BATCH_UPDATES`)."""
+    flash heating, more than one thread, and two points fitting into one batch
+    (:data:`BATCH_UPDATES`); :class:`PointBatch` for given slip ratios, :class:`FreeBatch`
+    for free rolling."""
     n_x, n_y = scenario.grid.nx, scenario.grid.ny
-    return (scenario.carcass.model != "elastic" and not heated and not pts.free_rolling
+    return (scenario.carcass.model != "elastic" and not heated
             and pts.n_points > 1 and numba.get_num_threads() > 1
             and 2 * n_y * n_x * (n_x + 1) <= BATCH_UPDATES)
 
@@ -47,6 +59,12 @@ def adopt(state: BristleState, run: PointRun) -> None:
     state.ex, state.ey, state.sliding = run.ex.copy(), run.ey.copy(), run.sliding.copy()
     state.phase = run.phase
     state.row_power = run.row_power
+
+
+def adopt_state(state: BristleState, solved: BristleState) -> None:
+    """Make ``state`` the bristles a point of a :class:`FreeBatch` left."""
+    state.ex, state.ey, state.sliding = solved.ex, solved.ey, solved.sliding
+    state.phase, state.row_power = solved.phase, solved.row_power
 
 
 class PointBatch:
@@ -121,3 +139,70 @@ class BatchPoint:
     coeffs: SlipCoefficients
     dt: float
     run: PointRun
+
+
+@dataclass
+class FreePoint:
+    """A freely rolling point of a :class:`FreeBatch`: its packed inputs, its solution
+    (as :func:`.steady.free_rolling` returns it) and the bristles its last solve left."""
+
+    setup: KernelSetup
+    out: PointOut
+    state: BristleState
+
+
+class FreeBatch:
+    """Batches of the freely rolling points of one steady test (module docstring);
+    ``setup_of(fz)`` as for :class:`PointBatch`."""
+
+    def __init__(self, scenario: Scenario, test: SteadyTest, pts: TestPoints,
+                 setup_of) -> None:
+        self.scenario, self.test, self.pts, self.setup_of = scenario, test, pts, setup_of
+        n_x, n_y = scenario.grid.nx, scenario.grid.ny
+        self.cap = max(1, BATCH_UPDATES // (n_y * n_x * (n_x + 1)))
+
+    def run(self, first: int) -> list[FreePoint]:
+        """Solve points ``first, first + 1, ...`` (at most :attr:`cap`) together, in
+        order; [] when fewer than two can (the serial driver takes point ``first``)."""
+        from .steady import FreeRolling, steady_state  # .steady imports this module
+
+        sc, pts = self.scenario, self.pts
+        todo: list[tuple[int, KernelSetup, FreeRolling]] = []
+        for p in range(first, min(pts.n_points, first + self.cap)):
+            setup = self.setup_of(float(pts.load[p]))
+            if setup.carcass is not None or setup.thermal is not None or not \
+                    rolling_speed(float(pts.speed[p]), float(pts.slip_angle[p]), 0.0) > 0.0:
+                break
+            todo.append((p, setup, FreeRolling(setup)))
+        if len(todo) < 2:
+            return []
+        states: dict[int, BristleState] = {}
+        n_x, n_y = sc.grid.nx, sc.grid.ny
+        while True:
+            active = [t for t in todo if t[2].result is None]
+            if not active:
+                break
+            solves = []
+            for p, setup, iteration in active:
+                speed, alpha = float(pts.speed[p]), float(pts.slip_angle[p])
+                v_r = rolling_speed(speed, alpha, iteration.kappa)     # kappa >= -0.99
+                coeffs = slip_coefficients(sc.machine, sc.wheel, speed, alpha,
+                                           float(pts.camber[p]), self.test.path_curvature,
+                                           v_r)
+                dt = setup.grid.dx / v_r
+                solves.append((coeffs, dt, drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin,
+                                                       dt, 1.0, n_steps=n_x + 1)))
+            runs = run_points([t[1].grid for t in active], [t[1].qz for t in active],
+                              [t[1].params for t in active], active[0][1].friction,
+                              [0] * len(active), [d for _, _, d in solves])
+            for (p, setup, iteration), (coeffs, dt, _), run in zip(active, solves, runs,
+                                                                    strict=True):
+                state = BristleState(n_y, n_x)
+                adopt(state, run)
+                out = steady_state(state, setup, coeffs, dt, sc.steady_state.max_passes,
+                                   sc.steady_state.tolerance, iteration.kappa,
+                                   first=run.out)
+                states[p] = state
+                iteration.take(out)
+        return [FreePoint(setup, iteration.result, states[p])
+                for p, setup, iteration in todo if iteration.result is not None]
