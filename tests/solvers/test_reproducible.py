@@ -4,7 +4,8 @@ Each scenario of ``scenarios/`` runs on a reduced sweep (5 points per swept inpu
 shorter transient) twice in one process on one thread and once on two threads; every
 array of every test of the three results must be bitwise equal. The slow test compares a
 run that compiles the kernels (an empty ``NUMBA_CACHE_DIR``) with one that loads them
-from that cache, in two child processes.
+from that cache, in two child processes (the first runs beside this module's other tests,
+see :func:`fresh_compile`).
 
 The cause this guards against (``docs/physics.md``, "Repeatability"): the vectorised row
 loop of the elastic kernel took its scalar fallback, which sums in another order, when
@@ -107,24 +108,68 @@ print(json.dumps(out))
 """
 
 
-def _child_digests(cache: Path, names: list[str]) -> dict[str, str]:
-    """Digests of every result array of the scenarios ``names``, from a child process
-    whose Numba cache is ``cache``."""
+FRESH_NAMES = ["passenger_tire_elastic", "lat100_compound_A_elastic", "lat100_compound_A"]
+"""The scenarios of the fresh-compile test: the elastic ones (steady and transient) and a
+rigid one with contact fields (its replayed step runs the thermal kernel)."""
+
+
+def _start_child(cache: Path, names: list[str], log: Path) -> subprocess.Popen:
+    """A child process whose Numba cache is ``cache`` solving the scenarios ``names``; it
+    prints (last line of ``log.with_suffix('.out')``) the digests of every result array."""
     code = CHILD.format(tests=str(Path(__file__).resolve().parents[1]), names=names)
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
-    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                          text=True, check=True, timeout=3000)
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    with open(log.with_suffix(".out"), "wb") as out, open(log.with_suffix(".err"), "wb") as err:
+        return subprocess.Popen([sys.executable, "-c", code], env=env, stdout=out, stderr=err)
+
+
+def _digests(child: subprocess.Popen, log: Path, timeout: float = 3000.0) -> dict[str, str]:
+    """The digests the child started by :func:`_start_child` printed (it must succeed)."""
+    child.wait(timeout=timeout)
+    assert child.returncode == 0, log.with_suffix(".err").read_text()[-2000:]
+    return json.loads(log.with_suffix(".out").read_text().strip().splitlines()[-1])
+
+
+def _child_digests(cache: Path, names: list[str], log: Path) -> dict[str, str]:
+    """Digests of every result array of the scenarios ``names``, from a child process
+    whose Numba cache is ``cache`` (run to its end here)."""
+    return _digests(_start_child(cache, names, log), log)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def fresh_compile(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory):
+    """(cache, log, child) of the compiling child of the fresh-compile test, started when
+    this module's first test starts (None when that test is not selected).
+
+    Only for the wall time: compiling into the empty cache takes most of that test (~100 s
+    of one core) and leaves the other core idle, so the child runs while the in-process
+    repeats above run; the test then waits for it. What the test compares is unchanged."""
+    if not any(getattr(item, "originalname", item.name)
+               == "test_fresh_compile_and_cached_kernels_give_the_same_bits"
+               and item.module is request.module for item in request.session.items):
+        yield None
+        return
+    folder = tmp_path_factory.mktemp("fresh-compile")
+    cache, log = folder / "cache", folder / "compiled"
+    cache.mkdir()
+    child = _start_child(cache, FRESH_NAMES, log)
+    try:
+        yield cache, log, child
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait(timeout=30)
 
 
 @pytest.mark.slow
-def test_fresh_compile_and_cached_kernels_give_the_same_bits(tmp_path: Path) -> None:
+def test_fresh_compile_and_cached_kernels_give_the_same_bits(fresh_compile) -> None:
     """Compile into an empty cache, then load from it, in two children: the elastic
-    scenarios (steady and transient) and a rigid one give the same digests."""
-    names = ["passenger_tire_elastic", "lat100_compound_A_elastic", "lat100_compound_A"]
-    compiled = _child_digests(tmp_path, names)
-    assert any(p.suffix == ".nbi" for p in tmp_path.rglob("*")), "nothing was cached"
-    cached = _child_digests(tmp_path, names)
+    scenarios (steady and transient) and a rigid one give the same digests. (The first
+    child was started by the :func:`fresh_compile` fixture; the second starts once it
+    has finished.)"""
+    cache, log, child = fresh_compile
+    compiled = _digests(child, log)
+    assert any(p.suffix == ".nbi" for p in cache.rglob("*")), "nothing was cached"
+    cached = _child_digests(cache, FRESH_NAMES, log.with_name("cached"))
     assert len(compiled) > 20
     assert compiled["compiled here"] == cached["compiled here"] == "[]", (
         "the solving process compiled a kernel itself (not in the child of "
