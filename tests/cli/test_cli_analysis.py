@@ -340,39 +340,53 @@ def test_compare_prints_no_negative_zero(capsys):
     assert "-0 " not in out and "-0.0000 " not in out
 
 
-def _closed_stdout(argv):
-    """Run treadsim with its stdout a pipe closed at once (like `| head -0`), unbuffered."""
+def _start_closed_stdout(argv, err_path):
+    """Start treadsim with its stdout a pipe closed at once (like `| head -0`), unbuffered,
+    its stderr into the file ``err_path``."""
     code = f"import sys; from treadsim.cli import main; sys.exit(main({argv!r}))"
-    proc = subprocess.Popen([sys.executable, "-u", "-c", code], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, cwd=ROOT)
+    with open(err_path, "wb") as err:
+        proc = subprocess.Popen([sys.executable, "-u", "-c", code], stdout=subprocess.PIPE,
+                                stderr=err, cwd=ROOT)
     proc.stdout.close()
-    err = proc.stderr.read().decode()
+    return proc
+
+
+def _closed_stdout_err(proc, err_path):
+    """The stderr of the child started by :func:`_start_closed_stdout`, once it has ended."""
     proc.wait(timeout=120)
-    return err
+    return err_path.read_text()
 
 
 @pytest.mark.slow
 def test_a_closed_stdout_loses_no_output_file(tmp_path):
-    err = _closed_stdout(["compare", "--alpha", str(DATA / "tire_A_alpha.csv"), "--kappa",
-                          str(DATA / "tire_A_kappa.csv"), "-o", str(tmp_path / "m.h5"),
-                          "--branch", "negative", "--plots", str(tmp_path / "p")])
-    assert "Traceback" not in err
+    """Four commands, each with its stdout closed. They are independent (separate outputs)
+    and run side by side, for the wall time (each is mostly start-up)."""
+    (tmp_path / "x.csv").write_text("compound, stiffness [N/rad]\nA, 3\nB, 2\nC, 1\n")
+    commands = {
+        "compare": ["compare", "--alpha", str(DATA / "tire_A_alpha.csv"), "--kappa",
+                    str(DATA / "tire_A_kappa.csv"), "-o", str(tmp_path / "m.h5"),
+                    "--branch", "negative", "--plots", str(tmp_path / "p")],
+        "characterize": ["characterize", LAT_A, "-o", str(tmp_path / "c.csv"),
+                         "--plots", str(tmp_path / "c")],
+        "rank": ["compare", "--rank", str(tmp_path / "x.csv"), str(tmp_path / "x.csv"),
+                 "-o", str(tmp_path / "r.csv"), "--plots", str(tmp_path / "r")],
+        "fit": ["fit", "--scenario", str(SCEN / "lat100_compound_A.toml"), "--data",
+                LAT_A, "--test", "alpha-sweep", "--params", "friction.mu", "-o",
+                str(tmp_path / "f.toml"), "--plots", str(tmp_path / "f")],
+    }
+    procs = {name: _start_closed_stdout(argv, tmp_path / f"{name}.err")
+             for name, argv in commands.items()}
+    errs = {name: _closed_stdout_err(proc, tmp_path / f"{name}.err")
+            for name, proc in procs.items()}
+    assert "Traceback" not in errs["compare"]
     with h5py.File(tmp_path / "m.h5") as fh:
         assert fh["sigma"][0] == 0.0 and fh["sigma"][-1] < 0
     assert len(list((tmp_path / "p").glob("modality_*.png"))) == 3
-    err = _closed_stdout(["characterize", LAT_A, "-o", str(tmp_path / "c.csv"),
-                          "--plots", str(tmp_path / "c")])
-    assert "Traceback" not in err and len(_rows(tmp_path / "c.csv")) == 1
+    assert "Traceback" not in errs["characterize"] and len(_rows(tmp_path / "c.csv")) == 1
     assert len(list((tmp_path / "c").glob("*.png"))) == 1
-    (tmp_path / "x.csv").write_text("compound, stiffness [N/rad]\nA, 3\nB, 2\nC, 1\n")
-    err = _closed_stdout(["compare", "--rank", str(tmp_path / "x.csv"), str(tmp_path / "x.csv"),
-                          "-o", str(tmp_path / "r.csv"), "--plots", str(tmp_path / "r")])
-    assert "Traceback" not in err and (tmp_path / "r.csv").exists()
+    assert "Traceback" not in errs["rank"] and (tmp_path / "r.csv").exists()
     assert (tmp_path / "r" / "ranking_stiffness.png").exists()
-    err = _closed_stdout(["fit", "--scenario", str(SCEN / "lat100_compound_A.toml"), "--data",
-                          LAT_A, "--test", "alpha-sweep", "--params", "friction.mu", "-o",
-                          str(tmp_path / "f.toml"), "--plots", str(tmp_path / "f")])
-    assert "Traceback" not in err and (tmp_path / "f.toml").exists()
+    assert "Traceback" not in errs["fit"] and (tmp_path / "f.toml").exists()
     assert (tmp_path / "f" / "f_fit.png").exists()
 
 
