@@ -22,6 +22,7 @@ import os
 import re
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -33,10 +34,27 @@ from treadsim.result import Result
 SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("*.toml"))
 
 
+SWEPT_LIST = re.compile(r"^(slip_angle|slip_ratio) = \[([^\]]*)\]", re.M)
+"""A slip sweep given as a list of values (it may span lines)."""
+
+
+def _five_of(match: re.Match) -> str:
+    """The list of ``match`` cut to 5 values spread over it, both ends kept (an 11-value
+    list symmetric about 0 keeps its ends, 0 and the values halfway)."""
+    items = [v.strip() for v in match.group(2).split(",") if v.strip()]
+    if len(items) <= 5:
+        return match.group(0)
+    keep = [items[round(i * (len(items) - 1) / 4)] for i in range(5)]
+    return f"{match.group(1)} = [{', '.join(keep)}]"
+
+
 def reduced(text: str) -> str:
-    """The scenario text with 5 points per sweep and transients of at most 0.3 m (the
-    LAT100 ones are 30 mm already); grids as shipped."""
+    """The scenario text with 5 points per sweep (``num``, and lists of more than 5 slip
+    angles or slip ratios cut to 5 of their values) and transients of at most 0.3 m (the
+    LAT100 ones are 30 mm already); grids as shipped. What is checked, bitwise equality of
+    repeated runs, is a property of every point, so fewer points check it as well."""
     text = re.sub(r"num\s*=\s*\d+", "num = 5", text)
+    text = SWEPT_LIST.sub(_five_of, text)
     return re.sub(r'^distance = "3 m"', 'distance = "0.3 m"', text, flags=re.M)
 
 
@@ -74,6 +92,15 @@ def test_every_scenario_is_reduced_to_a_short_run() -> None:
         text = reduced(path.read_text())
         assert not re.search(r"num\s*=\s*(?!5\b)\d+", text), path.name
         assert 'distance = "3 m"' not in text, path.name
+        for test in tomllib.loads(text).get("test", []):
+            for key in ("slip_angle", "slip_ratio"):
+                assert not isinstance(test.get(key), list) or len(test[key]) <= 5, path.name
+
+
+def test_a_list_sweep_is_cut_to_five_values_with_its_ends() -> None:
+    text = 'slip_ratio = [-0.2, -0.1,\n   0.0, 0.1, 0.2, 0.3, 0.4]\nslip_angle = ["1 deg", "2 deg"]\n'
+    # 7 values: indices round(0, 1.5, 3, 4.5, 6) = 0, 2, 3, 4, 6 (round half to even)
+    assert reduced(text) == 'slip_ratio = [-0.2, 0.0, 0.1, 0.2, 0.4]\nslip_angle = ["1 deg", "2 deg"]\n'
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
