@@ -36,3 +36,19 @@ def fit_base_text() -> str:
                                                       'num = 41 }'),
                          name="base", solver="closed-form", pressure=None, kb="5 N/mm^2",
                          friction="mu = 1.0", carcass=None)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _early_children(request: pytest.FixtureRequest,
+                    tmp_path_factory: pytest.TempPathFactory):
+    """Child processes some test modules start when the session starts, to run beside
+    the other tests (for the wall time on two cores; each module's ``start_early`` says
+    what and why), ended (``stop_early``) when the session ends."""
+    modules = {id(m): m for m in (getattr(item, "module", None)
+                                  for item in request.session.items)
+               if m is not None and hasattr(m, "start_early")}
+    for module in modules.values():
+        module.start_early(request.session, tmp_path_factory)
+    yield
+    for module in modules.values():
+        module.stop_early()

@@ -4,8 +4,8 @@ Each scenario of ``scenarios/`` runs on a reduced sweep (5 points per swept inpu
 shorter transient) twice in one process on one thread and once on two threads; every
 array of every test of the three results must be bitwise equal. The slow test compares a
 run that compiles the kernels (an empty ``NUMBA_CACHE_DIR``) with one that loads them
-from that cache, in two child processes (the first runs beside this module's other tests,
-see :func:`fresh_compile`).
+from that cache, in two child processes (the first is started with the session and runs
+beside the other tests, see :func:`start_early`).
 
 The cause this guards against (``docs/physics.md``, "Repeatability"): the vectorised row
 loop of the elastic kernel took its scalar fallback, which sums in another order, when
@@ -162,37 +162,71 @@ def _child_digests(cache: Path, names: list[str], log: Path) -> dict[str, str]:
     return _digests(_start_child(cache, names, log), log)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def fresh_compile(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory):
-    """(cache, log, child) of the compiling child of the fresh-compile test, started when
-    this module's first test starts (None when that test is not selected).
+FRESH_TEST = "test_fresh_compile_and_cached_kernels_give_the_same_bits"
 
-    Only for the wall time: compiling into the empty cache takes most of that test (~100 s
-    of one core) and leaves the other core idle, so the child runs while the in-process
-    repeats above run; the test then waits for it. What the test compares is unchanged."""
-    if not any(getattr(item, "originalname", item.name)
-               == "test_fresh_compile_and_cached_kernels_give_the_same_bits"
-               and item.module is request.module for item in request.session.items):
-        yield None
-        return
+_EARLY: dict[str, tuple[Path, Path, subprocess.Popen]] = {}
+"""The compiling child of the fresh-compile test once :func:`start_early` started it."""
+
+
+def _fresh_selected(session: pytest.Session) -> bool:
+    """Whether the fresh-compile test of this module is among the session's tests."""
+    return any(getattr(item, "originalname", item.name) == FRESH_TEST
+               and getattr(item, "module", None) is sys.modules[__name__]
+               for item in session.items)
+
+
+def _start_fresh(tmp_path_factory: pytest.TempPathFactory
+                 ) -> tuple[Path, Path, subprocess.Popen]:
+    """(cache, log, child): the compiling child of the fresh-compile test, on an empty
+    cache folder."""
     folder = tmp_path_factory.mktemp("fresh-compile")
     cache, log = folder / "cache", folder / "compiled"
     cache.mkdir()
-    child = _start_child(cache, FRESH_NAMES, log)
+    return cache, log, _start_child(cache, FRESH_NAMES, log)
+
+
+def _end(child: subprocess.Popen) -> None:
+    if child.poll() is None:
+        child.kill()
+        child.wait(timeout=30)
+
+
+def start_early(session: pytest.Session, tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Called when the session starts (``tests/conftest.py``): start the compiling child
+    of the fresh-compile test if that test is selected.
+
+    Only for the wall time: compiling into the empty cache takes most of that test (~100 s
+    of one core) while ``pytest`` itself keeps one core busy, so on two cores the child
+    runs beside the other tests; the test then waits for it. What it compares is
+    unchanged (it starts from an empty cache of its own)."""
+    if _fresh_selected(session) and "fresh" not in _EARLY:
+        _EARLY["fresh"] = _start_fresh(tmp_path_factory)
+
+
+def stop_early() -> None:
+    """Called when the session ends: kill the early child if it is still running."""
+    for _, _, child in _EARLY.values():
+        _end(child)
+    _EARLY.clear()
+
+
+@pytest.fixture(scope="module")
+def fresh_compile(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory):
+    """(cache, log, child) of the compiling child of the fresh-compile test: the one
+    :func:`start_early` started, else one started now."""
+    cache, log, child = _EARLY.pop("fresh", None) or _start_fresh(tmp_path_factory)
     try:
         yield cache, log, child
     finally:
-        if child.poll() is None:
-            child.kill()
-            child.wait(timeout=30)
+        _end(child)
 
 
 @pytest.mark.slow
 def test_fresh_compile_and_cached_kernels_give_the_same_bits(fresh_compile) -> None:
     """Compile into an empty cache, then load from it, in two children: the elastic
     scenarios (steady and transient) and a rigid one give the same digests. (The first
-    child was started by the :func:`fresh_compile` fixture; the second starts once it
-    has finished.)"""
+    child is the one :func:`start_early` started with the session, else the fixture's;
+    the second starts once it has finished.)"""
     cache, log, child = fresh_compile
     compiled = _digests(child, log)
     assert any(p.suffix == ".nbi" for p in cache.rglob("*")), "nothing was cached"
