@@ -4,7 +4,8 @@ Each scenario of ``scenarios/`` runs on a reduced sweep (5 points per swept inpu
 shorter transient) twice in one process on one thread and once on two threads; every
 array of every test of the three results must be bitwise equal. The slow test compares a
 run that compiles the kernels (an empty ``NUMBA_CACHE_DIR``) with one that loads them
-from that cache, in two child processes.
+from that cache, in two child processes (the first is started with the session and runs
+beside the other tests, see :func:`start_early`).
 
 The cause this guards against (``docs/physics.md``, "Repeatability"): the vectorised row
 loop of the elastic kernel took its scalar fallback, which sums in another order, when
@@ -21,6 +22,7 @@ import os
 import re
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -32,10 +34,27 @@ from treadsim.result import Result
 SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("*.toml"))
 
 
+SWEPT_LIST = re.compile(r"^(slip_angle|slip_ratio) = \[([^\]]*)\]", re.M)
+"""A slip sweep given as a list of values (it may span lines)."""
+
+
+def _five_of(match: re.Match) -> str:
+    """The list of ``match`` cut to 5 values spread over it, both ends kept (an 11-value
+    list symmetric about 0 keeps its ends, 0 and the values halfway)."""
+    items = [v.strip() for v in match.group(2).split(",") if v.strip()]
+    if len(items) <= 5:
+        return match.group(0)
+    keep = [items[round(i * (len(items) - 1) / 4)] for i in range(5)]
+    return f"{match.group(1)} = [{', '.join(keep)}]"
+
+
 def reduced(text: str) -> str:
-    """The scenario text with 5 points per sweep and transients of at most 0.3 m (the
-    LAT100 ones are 30 mm already); grids as shipped."""
+    """The scenario text with 5 points per sweep (``num``, and lists of more than 5 slip
+    angles or slip ratios cut to 5 of their values) and transients of at most 0.3 m (the
+    LAT100 ones are 30 mm already); grids as shipped. What is checked, bitwise equality of
+    repeated runs, is a property of every point, so fewer points check it as well."""
     text = re.sub(r"num\s*=\s*\d+", "num = 5", text)
+    text = SWEPT_LIST.sub(_five_of, text)
     return re.sub(r'^distance = "3 m"', 'distance = "0.3 m"', text, flags=re.M)
 
 
@@ -73,6 +92,15 @@ def test_every_scenario_is_reduced_to_a_short_run() -> None:
         text = reduced(path.read_text())
         assert not re.search(r"num\s*=\s*(?!5\b)\d+", text), path.name
         assert 'distance = "3 m"' not in text, path.name
+        for test in tomllib.loads(text).get("test", []):
+            for key in ("slip_angle", "slip_ratio"):
+                assert not isinstance(test.get(key), list) or len(test[key]) <= 5, path.name
+
+
+def test_a_list_sweep_is_cut_to_five_values_with_its_ends() -> None:
+    text = 'slip_ratio = [-0.2, -0.1,\n   0.0, 0.1, 0.2, 0.3, 0.4]\nslip_angle = ["1 deg", "2 deg"]\n'
+    # 7 values: indices round(0, 1.5, 3, 4.5, 6) = 0, 2, 3, 4, 6 (round half to even)
+    assert reduced(text) == 'slip_ratio = [-0.2, 0.0, 0.1, 0.2, 0.4]\nslip_angle = ["1 deg", "2 deg"]\n'
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
@@ -107,24 +135,102 @@ print(json.dumps(out))
 """
 
 
-def _child_digests(cache: Path, names: list[str]) -> dict[str, str]:
-    """Digests of every result array of the scenarios ``names``, from a child process
-    whose Numba cache is ``cache``."""
+FRESH_NAMES = ["passenger_tire_elastic", "lat100_compound_A_elastic", "lat100_compound_A"]
+"""The scenarios of the fresh-compile test: the elastic ones (steady and transient) and a
+rigid one with contact fields (its replayed step runs the thermal kernel)."""
+
+
+def _start_child(cache: Path, names: list[str], log: Path) -> subprocess.Popen:
+    """A child process whose Numba cache is ``cache`` solving the scenarios ``names``; it
+    prints (last line of ``log.with_suffix('.out')``) the digests of every result array."""
     code = CHILD.format(tests=str(Path(__file__).resolve().parents[1]), names=names)
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
-    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                          text=True, check=True, timeout=3000)
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    with open(log.with_suffix(".out"), "wb") as out, open(log.with_suffix(".err"), "wb") as err:
+        return subprocess.Popen([sys.executable, "-c", code], env=env, stdout=out, stderr=err)
+
+
+def _digests(child: subprocess.Popen, log: Path, timeout: float = 3000.0) -> dict[str, str]:
+    """The digests the child started by :func:`_start_child` printed (it must succeed)."""
+    child.wait(timeout=timeout)
+    assert child.returncode == 0, log.with_suffix(".err").read_text()[-2000:]
+    return json.loads(log.with_suffix(".out").read_text().strip().splitlines()[-1])
+
+
+def _child_digests(cache: Path, names: list[str], log: Path) -> dict[str, str]:
+    """Digests of every result array of the scenarios ``names``, from a child process
+    whose Numba cache is ``cache`` (run to its end here)."""
+    return _digests(_start_child(cache, names, log), log)
+
+
+FRESH_TEST = "test_fresh_compile_and_cached_kernels_give_the_same_bits"
+
+_EARLY: dict[str, tuple[Path, Path, subprocess.Popen]] = {}
+"""The compiling child of the fresh-compile test once :func:`start_early` started it."""
+
+
+def _fresh_selected(session: pytest.Session) -> bool:
+    """Whether the fresh-compile test of this module is among the session's tests."""
+    return any(getattr(item, "originalname", item.name) == FRESH_TEST
+               and getattr(item, "module", None) is sys.modules[__name__]
+               for item in session.items)
+
+
+def _start_fresh(tmp_path_factory: pytest.TempPathFactory
+                 ) -> tuple[Path, Path, subprocess.Popen]:
+    """(cache, log, child): the compiling child of the fresh-compile test, on an empty
+    cache folder."""
+    folder = tmp_path_factory.mktemp("fresh-compile")
+    cache, log = folder / "cache", folder / "compiled"
+    cache.mkdir()
+    return cache, log, _start_child(cache, FRESH_NAMES, log)
+
+
+def _end(child: subprocess.Popen) -> None:
+    if child.poll() is None:
+        child.kill()
+        child.wait(timeout=30)
+
+
+def start_early(session: pytest.Session, tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Called when the session starts (``tests/conftest.py``): start the compiling child
+    of the fresh-compile test if that test is selected.
+
+    Only for the wall time: compiling into the empty cache takes most of that test (~100 s
+    of one core) while ``pytest`` itself keeps one core busy, so on two cores the child
+    runs beside the other tests; the test then waits for it. What it compares is
+    unchanged (it starts from an empty cache of its own)."""
+    if _fresh_selected(session) and "fresh" not in _EARLY:
+        _EARLY["fresh"] = _start_fresh(tmp_path_factory)
+
+
+def stop_early() -> None:
+    """Called when the session ends: kill the early child if it is still running."""
+    for _, _, child in _EARLY.values():
+        _end(child)
+    _EARLY.clear()
+
+
+@pytest.fixture(scope="module")
+def fresh_compile(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory):
+    """(cache, log, child) of the compiling child of the fresh-compile test: the one
+    :func:`start_early` started, else one started now."""
+    cache, log, child = _EARLY.pop("fresh", None) or _start_fresh(tmp_path_factory)
+    try:
+        yield cache, log, child
+    finally:
+        _end(child)
 
 
 @pytest.mark.slow
-def test_fresh_compile_and_cached_kernels_give_the_same_bits(tmp_path: Path) -> None:
+def test_fresh_compile_and_cached_kernels_give_the_same_bits(fresh_compile) -> None:
     """Compile into an empty cache, then load from it, in two children: the elastic
-    scenarios (steady and transient) and a rigid one give the same digests."""
-    names = ["passenger_tire_elastic", "lat100_compound_A_elastic", "lat100_compound_A"]
-    compiled = _child_digests(tmp_path, names)
-    assert any(p.suffix == ".nbi" for p in tmp_path.rglob("*")), "nothing was cached"
-    cached = _child_digests(tmp_path, names)
+    scenarios (steady and transient) and a rigid one give the same digests. (The first
+    child is the one :func:`start_early` started with the session, else the fixture's;
+    the second starts once it has finished.)"""
+    cache, log, child = fresh_compile
+    compiled = _digests(child, log)
+    assert any(p.suffix == ".nbi" for p in cache.rglob("*")), "nothing was cached"
+    cached = _child_digests(cache, FRESH_NAMES, log.with_name("cached"))
     assert len(compiled) > 20
     assert compiled["compiled here"] == cached["compiled here"] == "[]", (
         "the solving process compiled a kernel itself (not in the child of "
