@@ -56,14 +56,15 @@ Memory (bytes; what the code allocates today, counted array by array):
   its own state, scratch, fields and results. Plots and the HDF5 write are not counted.
 
 Agreement with a measurement: the estimated peak against the tracemalloc peak of
-``treadsim.solve`` (NumPy allocations are traced; the kernels allocate nothing), measured
-2026-12-16 on this machine. Not fitted: rigid 400 x 50, 4 points with fields 7.19 MiB
-estimated / 7.55 MiB measured (2026-12-24, with the tips' velocity maps); rigid 2000 x 200, 2 points 31.2 / 31.1 MiB (the
-per-bristle terms; ``tests/solvers/test_resources.py`` repeats the first). The per-point
-and per-step constants were fitted to: 5000 points at 20 x 2, 1.65 / 1.52 MiB; a 2 m
-transient at 100 x 10 (27028 steps), 20.9 / 20.7 MiB; elastic 200 x 20, 3 points,
-411 / 415 KiB; an elastic 1 m transient, 8.43 / 8.34 MiB. The process itself (Python,
-NumPy, Numba, ~155 MiB RSS) is not counted: the limit is of the memory still available.
+``treadsim.solve`` (NumPy allocations are traced; the kernels allocate nothing),
+measured 2026-12-16 on this machine. Not fitted: rigid 400 x 50, 4 points with fields
+7.19 MiB estimated / 7.55 MiB measured (2026-12-24, with the tips' velocity maps); rigid
+2000 x 200, 2 points 31.2 / 31.1 MiB (the per-bristle terms;
+``tests/solvers/test_resources.py`` repeats the first). The per-point and per-step
+constants were fitted to: 5000 points at 20 x 2, 1.65 / 1.52 MiB; a 2 m transient at 100
+x 10 (27028 steps), 20.9 / 20.7 MiB; elastic 200 x 20, 3 points, 411 / 415 KiB; an
+elastic 1 m transient, 8.43 / 8.34 MiB. The process itself (Python, NumPy, Numba, ~155
+MiB RSS) is not counted: the limit is of the memory still available.
 
 Rates: bristle updates per second of one thread, from ``python -m benchmarks`` of
 2026-12-13 07:55 UTC (``benchmarks/results/latest.json``, commit 4aa64b5, this 2-core

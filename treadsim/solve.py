@@ -120,13 +120,16 @@ def solve(scenario: Scenario, *, method: str | None = None, threads: int | None 
 def _stopped(test: str | None, kept: int, err: BaseException | None = None
              ) -> tuple[Status, str]:
     """Status and message of a run stopped by a signal during ``test`` (None: before or
-    after the tests), ``kept`` tests completed before it; logged as a warning."""
+    after the tests), ``kept`` tests completed before it; logged as a warning when some
+    were kept (with none, the result's status and message say all there is: the command
+    line prints them as its one line)."""
     signum = (err.signum if isinstance(err, interrupts.Interrupted)
               else interrupts.caught_signal())
     how = f" by {interrupts.signal_name(signum)}" if signum is not None else ""
     message = (f"interrupted{how} during test {test!r}" if test is not None
                else f"interrupted{how}")
-    logger.warning("%s; keeping %d completed test(s)", message, kept)
+    if kept:
+        logger.warning("%s; keeping %d completed test(s)", message, kept)
     return Status.INTERRUPTED, message
 
 

@@ -276,11 +276,14 @@ def signal_at_point(monkeypatch, signum: int, at_call: int) -> list[int]:
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
 def test_signal_mid_sweep_saves_the_completed_points(signum, tmp_path, monkeypatch, capsys):
     """A signal at the start of the fourth point: points 1-3 are saved, status
-    "interrupted", exit 1, one line naming the signal; no plots of a partial run."""
+    "interrupted", exit 1, one line naming the signal; no plots of a partial run. On one
+    thread, so that the points run one by one (on two, the freely rolling points run in
+    batches, and a signal waits for its batch: ``tests/solvers/test_steady_points.py``)."""
     scenario = bristle_copy(tmp_path, points=6)
     signal_at_point(monkeypatch, signum, 4)
     out = tmp_path / "r.h5"
-    assert main(["run", str(scenario), "-o", str(out), "--no-progress"]) == 1
+    assert main(["run", str(scenario), "-o", str(out), "--no-progress", "--threads",
+                 "1"]) == 1
     with h5py.File(out) as f:
         assert f.attrs["status"] == "interrupted"
         assert f["tests/alpha-sweep"].attrs["status"] == "interrupted"
@@ -297,7 +300,8 @@ def test_signal_before_any_point_is_exit_130_and_writes_nothing(tmp_path, monkey
     scenario = bristle_copy(tmp_path, points=3)
     signal_at_point(monkeypatch, signal.SIGTERM, 1)
     out = tmp_path / "r.h5"
-    assert main(["run", str(scenario), "-o", str(out), "--no-progress"]) == 130
+    assert main(["run", str(scenario), "-o", str(out), "--no-progress", "--threads",
+                 "1"]) == 130         # one thread: no batch of points (see above)
     line = one_line(capsys)
     assert "SIGTERM" in line and "nothing written" in line
     assert list(tmp_path.iterdir()) == [scenario]

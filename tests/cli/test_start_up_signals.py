@@ -39,12 +39,34 @@ def catches(pid: int, signum: int) -> bool:
     return False
 
 
+@pytest.fixture(scope="module")
+def scenario(tmp_path_factory) -> Path:
+    """Compound A on the flat road, three slip angles on a 2000 x 200 grid, after one
+    whole run of compound A as shipped.
+
+    The run puts the rigid coulomb kernel the command calls in the cache (on a fresh cache
+    the command compiles it in a child and says so on stderr first: that status line is
+    not what these cases are about). The fine grid makes the first point take seconds
+    (8e8 bristle updates), so that the latest delay still lands before any point is
+    solved (compound A as shipped solves its first points within 1.5 s)."""
+    from treadsim.validation.builders import scenario_text, steady_test
+
+    folder = tmp_path_factory.mktemp("start-up")
+    subprocess.run([str(TREADSIM), "run", str(COMPOUND_A), "-o", str(folder / "r.h5"),
+                    "--no-plots", "--no-progress"], capture_output=True, check=True,
+                   timeout=900)
+    fine = folder / "fine.toml"
+    fine.write_text(scenario_text(2000, steady_test(slip_angle='["2 deg", "5 deg", "9 deg"]'),
+                                  ny=200), encoding="utf-8")
+    return fine
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("delay", [0.0, 0.05, 0.15, 0.3, 0.6, 1.0, 1.5])
-def test_sigint_during_start_up_is_one_line_and_exit_130(delay, tmp_path):
+def test_sigint_during_start_up_is_one_line_and_exit_130(delay, tmp_path, scenario):
     output = tmp_path / "r.h5"
     child = subprocess.Popen(
-        [str(TREADSIM), "run", str(COMPOUND_A), "-o", str(output), "--no-plots",
+        [str(TREADSIM), "run", str(scenario), "-o", str(output), "--no-plots",
          "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env={**os.environ, "NUMBA_NUM_THREADS": "1"})
     deadline = time.monotonic() + 30.0

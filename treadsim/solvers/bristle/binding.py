@@ -19,6 +19,8 @@ import dataclasses
 import logging
 import signal
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numba
@@ -39,7 +41,7 @@ from .rigid_points import loop_of, run_rows
 __all__ = ["pack_friction", "restick_value", "friction_slope", "pack_carcass", "BristleState",
            "KernelSetup", "point_setup", "StepTotals", "CarcassSteps", "drive_steps",
            "run_kernel", "KernelInterrupted", "chunk_steps", "CHUNK_UPDATES",
-           "carcass_failures", "warm_up", "set_threads", "thermal_compiled"]
+           "carcass_failures", "warm_up", "set_threads", "kernel_threads", "thermal_compiled"]
 
 logger = logging.getLogger(__name__)
 
@@ -564,6 +566,18 @@ def set_threads(threads: int | None) -> None:
     """Threads for the kernels (capped at Numba's pool); None or 0 leaves the default."""
     if threads:
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
+@contextmanager
+def kernel_threads(threads: int | None) -> Iterator[None]:
+    """:func:`set_threads` for the ``with`` block; the thread count before it is restored
+    after (a ``solve(..., threads=1)`` does not leave later calls on one thread)."""
+    before = numba.get_num_threads()
+    set_threads(threads)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
 
 
 def rigid_loop(scenario: Scenario) -> str:

@@ -7,7 +7,7 @@ from ...result import TestResult
 from ...scenario_schema import Scenario, SteadyTest, TransientTest
 from .. import Method, Progress, register
 from ..well_posedness import ill_posed_warning, well_posedness_margin
-from .binding import set_threads, warm_up
+from .binding import kernel_threads, warm_up
 from .steady import solve_steady
 from .transient import solve_transient
 
@@ -51,11 +51,11 @@ class Bristle(Method):
     def solve_test(self, scenario: Scenario, test: SteadyTest | TransientTest,
                    progress: Progress | None = None) -> TestResult:
         self.prepare(scenario)
-        set_threads(self.threads)
-        if isinstance(test, TransientTest):
-            return solve_transient(scenario, test, progress, method=self.name,
-                                   quiet=self.quiet)
-        return solve_steady(scenario, test, progress, method=self.name, quiet=self.quiet)
+        with kernel_threads(self.threads):
+            if isinstance(test, TransientTest):
+                return solve_transient(scenario, test, progress, method=self.name,
+                                       quiet=self.quiet)
+            return solve_steady(scenario, test, progress, method=self.name, quiet=self.quiet)
 
 
 def _check_heat(scenario: Scenario) -> None:

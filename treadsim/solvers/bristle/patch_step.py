@@ -58,9 +58,9 @@ def patch_step(state: BristleState, setup: KernelSetup, coeffs: SlipCoefficients
     the string: not replayed)."""
     from treadsim_kernels.advance_thermal import patch_power_thermal
 
-    thermal_compiled()
     if setup.carcass is not None:
         return None
+    thermal_compiled()
     g, th = setup.grid, setup.thermal
     if th is None:
         scalars = np.zeros(L.N_THERMAL)

@@ -189,7 +189,7 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
             done = p + 1
     except KeyboardInterrupt:
         status = Status.INTERRUPTED
-        if not quiet:
+        if not quiet and done:      # none done: the run's own message says so
             logger.warning("test %r interrupted after %d of %d points", test.name, done, n)
     keep = slice(0, done)
     message = "; ".join(messages[:3]) + (f" (+{len(messages) - 3} more)"
