@@ -66,7 +66,7 @@ def _pair(scenario: Path, tmp: Path, cache: Path, label: str, repeats: int) -> d
 def measure(tmp: Path, quick: bool = False) -> dict:
     """The ``contended`` section: per case, ``idle`` and ``contended`` pairs (module
     docstring), with the load average before each."""
-    repeats = 2 if quick else 3
+    repeats = 2 if quick else 5
     cache = tmp / "cache-contended"
     free = sweep_91_text()
     fixed = free.replace('name = "alpha-sweep"', 'name = "alpha-sweep"\nslip_ratio = 0.0', 1)

@@ -38,7 +38,7 @@ PARALLEL_MIN_UPDATES = 1_000_000
 threads that are woken for less work wait for each other longer than they save, the more
 so when another process keeps a core busy (issue 14)."""
 
-BATCH_UPDATES = 8_000_000
+BATCH_UPDATES = 32_000_000
 """Bristle updates of one batch of points at most (:func:`run_points`): one call of a few
 hundredths of a second on two threads for the constant-mu laws, a few tenths for mu(v),
 so that a signal is still honoured within ~0.5 s between calls (:mod:`treadsim.interrupts`)."""
