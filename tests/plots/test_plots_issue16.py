@@ -111,8 +111,9 @@ def test_tip_sliding_velocity_from_the_power_density():
     assert tip_sliding_velocity(fields, 0, 1.2) is None          # no power density
 
 
-def test_plot_result_maps_the_tips_sliding_speed_for_coulomb(monkeypatch, tmp_path):
-    figures = {}
+def _keep_figures(monkeypatch) -> dict:
+    """The figures :func:`plots.plot_result` draws, by file name, instead of their files."""
+    figures: dict = {}
     monkeypatch.setattr(plot_files, "save_figure",
                         lambda fig, path: figures.setdefault(path.name, fig) and path)
     monkeypatch.setattr(plot_files, "plot_slip_speed_map",
@@ -120,6 +121,11 @@ def test_plot_result_maps_the_tips_sliding_speed_for_coulomb(monkeypatch, tmp_pa
                         figures.setdefault(Path(path).name,
                                            plots.slip_speed_figure(x, y, vs, title, contact,
                                                                    label)) and path)
+    return figures
+
+
+def test_plot_result_maps_the_tips_sliding_speed_for_coulomb(monkeypatch, tmp_path):
+    figures = _keep_figures(monkeypatch)
     fields, _ = make_fields(ALPHA[[4, 8]], n_x=10, n_y=3)
     power = np.where(fields.stick, 0.0, 1.2 * fields.qz * 0.25)   # v = 0.25 m/s sliding
     fields = dataclasses.replace(fields, frictional_power_density=power,
@@ -144,14 +150,7 @@ def test_plot_result_maps_the_tips_sliding_speed_for_coulomb(monkeypatch, tmp_pa
 def test_plot_result_maps_the_stored_tip_velocity_for_any_law(monkeypatch, tmp_path):
     """Fields with ``tip_vx``, ``tip_vy`` (written since the tips' velocity is stored):
     the map shows |v_t| = 0.5 m/s = 1.8 km/h from (0.3, -0.4) m/s, whatever the law."""
-    figures = {}
-    monkeypatch.setattr(plot_files, "save_figure",
-                        lambda fig, path: figures.setdefault(path.name, fig) and path)
-    monkeypatch.setattr(plot_files, "plot_slip_speed_map",
-                        lambda x, y, vs, path, title, contact=None, label="":
-                        figures.setdefault(Path(path).name,
-                                           plots.slip_speed_figure(x, y, vs, title, contact,
-                                                                   label)) and path)
+    figures = _keep_figures(monkeypatch)
     fields, _ = make_fields(ALPHA[[4, 8]], n_x=10, n_y=3)
     sliding = ~fields.stick & (fields.qz > 0)
     fields = dataclasses.replace(fields, tip_vx=np.where(sliding, 0.3, 0.0),

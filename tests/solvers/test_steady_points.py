@@ -43,6 +43,17 @@ def _scenario(friction: str, tread_extra: str = "", steady: str | None = None,
                                                  steady_state=steady, machine=machine))
 
 
+def _force_schedule(monkeypatch, how: str) -> list[int]:
+    """Force :func:`rigid_points.schedule` to ``how``; the sizes of the batches that
+    :func:`steady_batch.run_points` runs go into the list returned."""
+    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: how)
+    calls: list[int] = []
+    run = steady_batch.run_points
+    monkeypatch.setattr(steady_batch, "run_points",
+                        lambda *a: calls.append(len(a[0])) or run(*a))
+    return calls
+
+
 def _free_rolling_scenario(folder):
     """:data:`FREE` on the LAT100 with a pressure map higher on one side (as
     ``test_bristle.test_free_rolling_drives_fx_to_zero``): the disk's spin slips the rows
@@ -68,11 +79,7 @@ def test_free_rolling_batches_are_bitwise_the_serial_driver(how, monkeypatch, tm
     test = serial.tests[0]
     assert np.all(np.abs(test.fx) <= 1e-7 * 1.2 * 65.0) and np.all(test.converged)
     assert np.all(test.passes >= 3) and np.all(test.slip_ratio != 0.0)   # secant steps
-    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: how)
-    calls = []
-    run = steady_batch.run_points
-    monkeypatch.setattr(steady_batch, "run_points",
-                        lambda *a: calls.append(len(a[0])) or run(*a))
+    calls = _force_schedule(monkeypatch, how)
     batched = treadsim.solve(scenario, threads=2, quiet=True)
     assert len(calls) >= 3 and max(calls) >= 2, "no lockstep batch ran"
     assert_bitwise_equal(serial, batched, f"free rolling, {how}")
@@ -91,11 +98,7 @@ def test_each_schedule_is_bitwise_the_serial_driver(case, how, monkeypatch):
     friction, extra, steady = CASES[case]
     scenario = _scenario(friction, extra, steady)
     serial = treadsim.solve(scenario, threads=1, quiet=True)
-    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: how)
-    calls = []
-    run = steady_batch.run_points
-    monkeypatch.setattr(steady_batch, "run_points",
-                        lambda *a: calls.append(len(a[0])) or run(*a))
+    calls = _force_schedule(monkeypatch, how)
     batched = treadsim.solve(scenario, threads=2, quiet=True)
     assert calls and max(calls) >= 2, "no batch ran"
     assert_bitwise_equal(serial, batched, f"{case}, {how}")
