@@ -38,7 +38,7 @@ Memory (bytes; what the code allocates today, counted array by array):
   call of n_x steps (``run_kernel``): rigid ``row_out`` (n_x, n_y, N_OUT) = 48 B per
   bristle, elastic its two scratch arrays (24 B), thermal ``row_out`` and the per-row
   thermal totals (48 + 32 B); building a grid takes ~33 B per bristle for a moment and
-  storing the fields of a point ~48 B (:data:`BRISTLE_SCRATCH`).
+  storing the fields of a point ~113 B (:data:`BRISTLE_SCRATCH`).
 * a transient keeps its per-step arrays: ``row_out`` of the single kernel call (n_steps,
   n_y, N_OUT) = 48 n_y B per step (rigid), and ~200 B per step of drive, inputs, slip
   fields and outputs (:data:`TRANSIENT_STEP_BYTES`, :data:`ELASTIC_STEP_BYTES`).
@@ -58,7 +58,7 @@ Memory (bytes; what the code allocates today, counted array by array):
 Agreement with a measurement: the estimated peak against the tracemalloc peak of
 ``treadsim.solve`` (NumPy allocations are traced; the kernels allocate nothing),
 measured 2026-12-16 on this machine. Not fitted: rigid 400 x 50, 4 points with fields
-7.19 MiB estimated / 7.55 MiB measured (2026-12-24, with the tips' velocity maps); rigid
+8.43 MiB estimated / 9.82 MiB measured (2026-12-24, with the tips' velocity maps); rigid
 2000 x 200, 2 points 31.2 / 31.1 MiB (the per-bristle terms;
 ``tests/solvers/test_resources.py`` repeats the first). The per-point and per-step
 constants were fitted to: 5000 points at 20 x 2, 1.65 / 1.52 MiB; a 2 m transient at 100
@@ -144,11 +144,15 @@ revolution marches), measured 2026-12-16: ``scenarios/passenger_tire_thermal.tom
 STATE_BYTES_PER_BRISTLE = 8 + 8 + 1       # ex, ey float64; sliding uint8
 GRID_BYTES_PER_BRISTLE = 8                # pressure shape of each distinct half length
 QZ_BYTES_PER_BRISTLE = 8                  # q_z of the point's setup
-BRISTLE_SCRATCH = {"rigid": 48, "elastic": 64, "thermal": 48 + 32, "grid": 33, "fields": 48}
+BRISTLE_SCRATCH = {"rigid": 48, "elastic": 64, "thermal": 48 + 32, "grid": 33,
+                   "fields": 17 + 4 * 8 + 16 + 2 * 8 + 4 * 8}
 """Scratch bytes per bristle: one kernel call of n_x steps (rigid ``row_out``; thermal
 ``row_out`` and the row thermal totals; elastic its (n_y, n_x, 2) and (n_y, n_x) scratch,
 24 B, and what the driver holds beside them: 64 B is what tracemalloc measured at
-200 x 20), building a grid, storing a point's fields."""
+200 x 20), building a grid, storing a point's fields (the replayed step of
+``solvers/bristle/patch_step.py``: copies of the state 17 B, new deflections and their
+rates 4 x 8 B, the tip velocity 16 B, entry shares and path middles 2 x 8 B, NumPy's
+temporaries of the power density ~4 x 8 B)."""
 FIELD_BYTES_PER_BRISTLE = 6 * 8 + 1       # ex, ey, qz, vsx, vsy, limit; stick
 THERMAL_FIELD_BYTES = 8                   # tip temperature
 REPLAY_FIELD_BYTES = 3 * 8                # rigid steady: power density, tip_vx, tip_vy

@@ -14,6 +14,8 @@ spin, so the middle of the entering bristle's path matters) and on the flat road
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -87,3 +89,53 @@ def test_anisotropic_coulomb_tip_speed_is_the_power_over_mu_q(tmp_path):
     expected = np.where(slides, f.frictional_power_density / (1.2 * np.where(slides, f.qz, 1)),
                         0.0)
     np.testing.assert_allclose(speed, expected, rtol=0, atol=1e-9 * base)
+
+
+@pytest.mark.parametrize("friction,extra", [(COULOMB, ""),
+                                            (EXPONENTIAL, 'loss_factor = 0.3\n'
+                                                          'loss_frequency = "10 Hz"'),
+                                            (COULOMB, "kx_over_ky = 0.7")],
+                         ids=["coulomb", "exponential-damped", "anisotropic"])
+def test_rigid_replay_power_equals_the_thermal_kernels(friction, extra):
+    """Without ``[thermal]`` the replayed step is the rigid kernel's and p = -tau . w;
+    the thermal kernel (no modes, no shift, no pressure factor: the same contact law, its
+    own row loops) replays the same state and writes p by its arithmetic: equal to 1e-9
+    of the largest p, the same tip velocities to 1e-9 of the base slip."""
+    import math
+
+    from treadsim_kernels import layout as L
+
+    from treadsim.slip_field import rolling_speed, slip_coefficients
+    from treadsim.solvers.bristle import patch_step as ps
+    from treadsim.solvers.bristle.binding import (
+        BristleState,
+        ThermalSetup,
+        modes_table,
+        point_setup,
+    )
+    from treadsim.solvers.bristle.steady import steady_state
+
+    text = scenario_text(30, TEST, ny=7, friction=friction, machine=LAT100,
+                         tread_extra=extra).replace(
+        'half_width = "9 mm"', 'half_width = "9 mm"\nshape = "ellipse"')
+    scenario = treadsim.loads_scenario(text)
+    setup = point_setup(scenario, 65.0, {}, None)
+    speed, alpha = 3.7 / 3.6, math.radians(12.0)
+    v_r = rolling_speed(speed, alpha, 0.0)
+    coeffs = slip_coefficients(scenario.machine, scenario.wheel, speed, alpha, 0.0, 0.0, v_r)
+    state = BristleState(7, 30)
+    dt = setup.grid.dx / v_r
+    out = steady_state(state, setup, coeffs, dt, 4, 1e-9, 0.0)
+    assert out.converged
+    rigid = ps.patch_step(state, setup, coeffs, dt)
+    scalars = np.zeros(L.N_THERMAL)
+    scalars[L.TH_WLF_C2] = scalars[L.TH_P_REF] = 1.0
+    blind = ThermalSetup(modes=modes_table(np.empty(0), np.empty(0)), thermal=scalars,
+                         entry_temperature=293.15)
+    thermal = ps.patch_step(state, dataclasses.replace(setup, thermal=blind), coeffs, dt)
+    assert (rigid.power > 0).sum() > 20
+    np.testing.assert_allclose(rigid.power, thermal.power, rtol=0,
+                               atol=1e-9 * thermal.power.max())
+    base = np.hypot(coeffs.c_y, coeffs.c_x) + abs(coeffs.spin) * setup.grid.a
+    np.testing.assert_allclose(rigid.tip_velocity, thermal.tip_velocity, rtol=0,
+                               atol=1e-9 * base)
