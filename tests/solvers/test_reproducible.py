@@ -127,9 +127,9 @@ for path in SCENARIOS:
         for key, value in arrays(result).items():
             out[path.stem + ':' + key] = hashlib.sha256(value.tobytes()).hexdigest()
 import treadsim_kernels as tk
-from treadsim_kernels import advance_points as ap
-kernels = (tk.advance_rigid, tk.advance_elastic, ap.advance_coulomb, ap.advance_isotropic,
-           ap.advance_general)
+from treadsim_kernels import advance_points as ap, elastic
+kernels = (tk.advance_rigid, elastic._advance_elastic, ap.advance_coulomb,
+           ap.advance_isotropic, ap.advance_general)
 out['compiled here'] = repr(sorted(set().union(*(k.stats.cache_misses for k in kernels))))
 print(json.dumps(out))
 """
@@ -137,7 +137,7 @@ print(json.dumps(out))
 
 FRESH_NAMES = ["passenger_tire_elastic", "lat100_compound_A_elastic", "lat100_compound_A"]
 """The scenarios of the fresh-compile test: the elastic ones (steady and transient) and a
-rigid one with contact fields (its replayed step runs the thermal kernel)."""
+rigid one with contact fields (its replayed step runs the rigid kernel once more)."""
 
 
 def _start_child(cache: Path, names: list[str], log: Path) -> subprocess.Popen:
