@@ -3,11 +3,13 @@
 The row loops are those of :mod:`treadsim_kernels.advance` (imported, not copied); what
 this module adds is how they are scheduled. A work item is a range of rows of one point
 (``items[t] = (p, j0, j1)``) that runs all its steps on one thread, so a batch of points
-runs one point per thread (no barrier inside a point) and a single large point its rows
-in parallel, in one kernel call each. After the parallel loop the rows of every point are
-summed in the fixed order 0..n_y-1 (:func:`row_pieces.sum_rows`), so each point's totals
-are bitwise those of :func:`advance.advance_rigid` on that point alone, whatever the items,
-the thread count or the order in which threads take items.
+runs its points' row ranges on the threads (no barrier inside a point) and a single large
+point its rows in parallel, in one kernel call each. After the parallel loop the rows of
+every point are summed in the fixed order 0..n_y-1 (:func:`row_pieces.sum_rows`), so each
+point's totals are bitwise the same whatever the items, the thread count or the order in
+which threads take items; they equal :func:`advance.advance_rigid`'s on that point to
+rounding (both kernels are compiled with ``reassoc``: LLVM may order a row's sums
+differently in the two for the CPU it compiles for).
 
 There is one kernel per row loop (``advance_<loop>``, :data:`KERNELS`, chosen in Python
 by :func:`row_loop`), so that a scenario compiles only the row loop its law takes. On one

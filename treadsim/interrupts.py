@@ -174,6 +174,12 @@ def guard_startup(line: str, code: int) -> None:
     _state.before_guard = {int(s): signal.signal(s, _startup_handler) for s in SIGNALS}
 
 
+def held_back() -> bool:
+    """Whether a signal is being held back by :func:`deferred` (it is delivered when the
+    block ends): long work inside the block can stop early and keep what is complete."""
+    return _state.pending is not None
+
+
 def caught_signal() -> int | None:
     """The signal that stopped the current (or last) :func:`handling` block, if any."""
     return _state.caught

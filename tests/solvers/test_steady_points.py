@@ -85,6 +85,61 @@ def test_free_rolling_batches_are_bitwise_the_serial_driver(how, monkeypatch, tm
     assert_bitwise_equal(serial, batched, f"free rolling, {how}")
 
 
+def test_free_rolling_point_without_rolling_speed_fails_as_in_the_serial_driver(
+        monkeypatch, tmp_path):
+    """A first secant step below kappa = -1 (here: a brush slip stiffness 1e4 times too
+    small for the first step) leaves no rolling speed: the serial driver fails the point
+    with its message; the batch must do the same, bitwise."""
+    from treadsim.solvers.bristle.steady import FreeRolling
+
+    init = FreeRolling.__init__
+
+    def soft(self, setup):
+        init(self, setup)
+        self.c_x *= 1e-4
+
+    monkeypatch.setattr(FreeRolling, "__init__", soft)
+    scenario = _free_rolling_scenario(tmp_path)
+    serial = treadsim.solve(scenario, threads=1, quiet=True)
+    test = serial.tests[0]
+    assert not test.converged.any() and np.isnan(test.fy).all()
+    assert "leaves no forward rolling speed" in serial.message
+    calls = _force_schedule(monkeypatch, "points")
+    batched = treadsim.solve(scenario, threads=2, quiet=True)
+    assert calls, "no batch ran"
+    assert batched.message == serial.message
+    assert_bitwise_equal(serial, batched, "no rolling speed")
+
+
+def test_a_signal_during_a_free_rolling_batch_keeps_the_solved_prefix(monkeypatch, tmp_path):
+    """SIGINT while the lockstep batch runs its second kernel call: the batch stops before
+    its next solve; the points kept (those solved, in order) are the serial sweep's, and
+    fewer kernel calls ran than without the signal."""
+    scenario = _free_rolling_scenario(tmp_path)
+    serial = treadsim.solve(scenario, threads=1, quiet=True).tests[0]
+    whole = _force_schedule(monkeypatch, "points")
+    treadsim.solve(scenario, threads=2, quiet=True)
+    n_calls = len(whole)
+    sizes = []
+    run = steady_batch.run_points
+
+    def signalled(*args):
+        sizes.append(len(args[0]))
+        if len(sizes) == 2:
+            os.kill(os.getpid(), signal.SIGINT)
+        return run(*args)
+
+    monkeypatch.setattr(steady_batch, "run_points", signalled)
+    with interrupts.handling():
+        stopped = treadsim.solve(scenario, threads=2, quiet=True).tests[0]
+    assert stopped.status == Status.INTERRUPTED
+    assert len(sizes) == 2 < n_calls
+    k = len(stopped.fy)
+    assert k < serial.n_points
+    assert stopped.fy.tobytes() == serial.fy[:k].tobytes()
+    assert stopped.slip_ratio.tobytes() == serial.slip_ratio[:k].tobytes()
+
+
 CASES = {
     "coulomb": (COULOMB, "", None),
     "isotropic": (EXPONENTIAL, "loss_factor = 0.3\nloss_frequency = \"10 Hz\"", None),

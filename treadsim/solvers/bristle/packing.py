@@ -20,7 +20,6 @@ __all__ = ["pack_friction", "fixed_shift", "restick_value", "friction_slope", "p
 FloatArray = NDArray[np.float64]
 
 
-
 def pack_friction(friction: Friction, shift: float = 1.0) -> FloatArray:
     """The friction law as the kernels' packed array (``treadsim_kernels.layout``).
 

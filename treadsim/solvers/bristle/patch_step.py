@@ -119,8 +119,8 @@ def _step_cells(before: BristleState, ex_after: FloatArray, ey_after: FloatArray
     e_x, e_y = ex_after[:, k], ey_after[:, k]
     rate_x = (e_x - before.ex[:, k]) * (1.0 / dt)
     rate_y = (e_y - before.ey[:, k]) * (1.0 / dt)
-    rows = np.flatnonzero((g.entry >= 0) & (g.entry < g.n_x))
-    i = g.entry[rows]
+    rows = np.flatnonzero((g.entry >= 0) & (g.entry < g.n_x) & (g.entry_frac > 0.0))
+    i = g.entry[rows]                   # (a share of 0 is not built: grid.py, strict <)
     h = g.entry_frac[rows] * dt
     rate_x[rows, i] = e_x[rows, i] / h
     rate_y[rows, i] = e_y[rows, i] / h

@@ -39,9 +39,13 @@ threads that are woken for less work wait for each other longer than they save, 
 so when another process keeps a core busy (issue 14)."""
 
 BATCH_UPDATES = 32_000_000
-"""Bristle updates of one batch of points at most (:func:`run_points`): one call of a few
-hundredths of a second on two threads for the constant-mu laws, a few tenths for mu(v),
-so that a signal is still honoured within ~0.5 s between calls (:mod:`treadsim.interrupts`)."""
+"""Bristle updates of one batch of points at most (:func:`run_points`): one call of
+~0.04 s on two threads for the constant-mu laws and ~0.25 s for the exponential law
+(800 and 130 M/s measured on 2 threads), so that a signal is honoured within about that
+between calls (:mod:`treadsim.interrupts`); with 8 M, beside a process keeping a core
+busy, the waits for the thread sharing that core at the end of each call made the
+default 1.14-1.22x slower than ``--threads 1`` (1.09x with 32 M). The call's scratch
+``row_out`` is 48 B per row and step: ~64 MB at 32 M updates on a 24-cell row."""
 
 
 def loop_of(params: FloatArray, friction: FloatArray) -> str:

@@ -274,11 +274,12 @@ def _point(scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
     speed, alpha = float(pts.speed[p]), float(pts.slip_angle[p])
     camber = float(pts.camber[p])
 
-    # a rigid carcass's pass does not depend on the bristles it starts from, only on the
-    # ring-buffer phase: each solve of a freely rolling point starts at phase 0, so that
-    # its bits do not depend on how many solves the points before it took (batches of
-    # points in lockstep take the same solves, steady_batch.FreeBatch)
-    fixed_phase = pts.free_rolling and setup.carcass is None and setup.thermal is None
+    # a rigid carcass's converged pass does not depend on the bristles it starts from,
+    # only on the ring-buffer phase: each solve of a freely rolling point starts from
+    # undeformed bristles at phase 0, so that its bits (and the message of a pass that
+    # does not settle) do not depend on how many solves the points before it took
+    # (batches of points in lockstep take the same solves, steady_batch.FreeBatch)
+    fresh = pts.free_rolling and setup.carcass is None and setup.thermal is None
 
     def solve_at(kappa: float) -> PointOut:
         v_r = rolling_speed(speed, alpha, kappa)
@@ -286,8 +287,8 @@ def _point(scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
             raise PointFailure(f"slip ratio {kappa:.6g} leaves no forward rolling speed")
         coeffs = slip_coefficients(scenario.machine, scenario.wheel, speed, alpha, camber,
                                    test.path_curvature, v_r)
-        if fixed_phase:
-            state.phase = 0
+        if fresh:
+            state.ex[:], state.ey[:], state.sliding[:], state.phase = 0.0, 0.0, 0, 0
         return steady_state(state, setup, coeffs, setup.grid.dx / v_r,
                             scenario.steady_state.max_passes,
                             scenario.steady_state.tolerance, kappa)
@@ -297,8 +298,14 @@ def _point(scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
             return solve_at(float(pts.slip_ratio[p]))
         return free_rolling(solve_at, setup)
     except PointFailure as failure:
-        coeffs = SlipCoefficients(0.0, 0.0, 0.0)
-        return PointOut(StepTotals.missing(), 0, False, math.nan, coeffs, str(failure))
+        return point_failure(failure)
+
+
+def point_failure(failure: PointFailure) -> PointOut:
+    """The result of a point that cannot be solved: no forces, converged False, the
+    failure's message."""
+    return PointOut(StepTotals.missing(), 0, False, math.nan, SlipCoefficients(0.0, 0.0, 0.0),
+                    str(failure))
 
 
 # --------------------------------------------------------------------------- one point

@@ -17,10 +17,11 @@ that cannot be solved (no rolling speed) ends a batch before it. Every point is 
 the serial driver's: the same totals, bristles, phase and row powers.
 
 Freely rolling points (:class:`FreeBatch`) iterate on their slip ratio
-(:class:`.steady.FreeRolling`); each solve of such a point starts at phase 0 in the serial
-driver too, so a batch runs the next points' secant iterations in lockstep, one kernel
-call per iteration for the points still iterating, and each point's solves, passes and
-bits are the serial driver's.
+(:class:`.steady.FreeRolling`); each solve of such a point starts from undeformed bristles
+at phase 0 in the serial driver too, so a batch runs the next points' secant iterations in
+lockstep, one kernel call per iteration for the points still iterating, and each point's
+solves, passes, messages and bits are the serial driver's (a slip ratio without rolling
+speed fails the point as there).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from typing import TYPE_CHECKING
 
 import numba
 
+from ... import interrupts
 from ...points import TestPoints
 from ...scenario_schema import Scenario, SteadyTest
 from ...slip_field import SlipCoefficients, rolling_speed, slip_coefficients
@@ -162,9 +164,14 @@ class FreeBatch:
         self.cap = max(1, BATCH_UPDATES // (n_y * n_x * (n_x + 1)))
 
     def run(self, first: int) -> list[FreePoint]:
-        """Solve points ``first, first + 1, ...`` (at most :attr:`cap`) together, in
-        order; [] when fewer than two can (the serial driver takes point ``first``)."""
-        from .steady import FreeRolling, steady_state  # .steady imports this module
+        """Solve points ``first, first + 1, ...`` (at most :attr:`cap`) together; the
+        solved points from ``first`` on, in order, up to the first one not solved; []
+        when fewer than two can be batched (the serial driver takes point ``first``).
+
+        A signal held back by the caller's :func:`treadsim.interrupts.deferred` block
+        ends the batch before its next solve: the points solved by then (a prefix) are
+        kept, the run stops when the block ends."""
+        from .steady import FreeRolling, PointFailure, point_failure, steady_state
 
         sc, pts = self.scenario, self.pts
         todo: list[tuple[int, KernelSetup, FreeRolling]] = []
@@ -178,25 +185,32 @@ class FreeBatch:
             return []
         states: dict[int, BristleState] = {}
         n_x, n_y = sc.grid.nx, sc.grid.ny
-        while True:
-            active = [t for t in todo if t[2].result is None]
-            if not active:
-                break
+        while not interrupts.held_back():
             solves = []
-            for p, setup, iteration in active:
+            for p, setup, iteration in todo:
+                if iteration.result is not None:
+                    continue
                 speed, alpha = float(pts.speed[p]), float(pts.slip_angle[p])
-                v_r = rolling_speed(speed, alpha, iteration.kappa)     # kappa >= -0.99
+                v_r = rolling_speed(speed, alpha, iteration.kappa)
+                if not v_r > 0.0:           # as the serial driver's solve_at (_point)
+                    iteration.result = point_failure(PointFailure(
+                        f"slip ratio {iteration.kappa:.6g} leaves no forward rolling speed"))
+                    continue
                 coeffs = slip_coefficients(sc.machine, sc.wheel, speed, alpha,
                                            float(pts.camber[p]), self.test.path_curvature,
                                            v_r)
                 dt = setup.grid.dx / v_r
-                solves.append((coeffs, dt, drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin,
-                                                       dt, 1.0, n_steps=n_x + 1)))
-            runs = run_points([t[1].grid for t in active], [t[1].qz for t in active],
-                              [t[1].params for t in active], active[0][1].friction,
-                              [0] * len(active), [d for _, _, d in solves])
-            for (p, setup, iteration), (coeffs, dt, _), run in zip(active, solves, runs,
-                                                                    strict=True):
+                solves.append((p, setup, iteration, coeffs, dt,
+                               drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin, dt, 1.0,
+                                           n_steps=n_x + 1)))
+            if not solves:
+                break
+            runs = run_points([t[1].grid for t in solves], [t[1].qz for t in solves],
+                              [t[1].params for t in solves], solves[0][1].friction,
+                              [0] * len(solves), [t[5] for t in solves])
+            for (p, setup, iteration, coeffs, dt, _), run in zip(solves, runs, strict=True):
+                if interrupts.held_back():
+                    break
                 state = BristleState(n_y, n_x)
                 adopt(state, run)
                 out = steady_state(state, setup, coeffs, dt, sc.steady_state.max_passes,
@@ -204,5 +218,9 @@ class FreeBatch:
                                    first=run.out)
                 states[p] = state
                 iteration.take(out)
-        return [FreePoint(setup, iteration.result, states[p])
-                for p, setup, iteration in todo if iteration.result is not None]
+        solved = []
+        for p, setup, iteration in todo:
+            if iteration.result is None:
+                break
+            solved.append(FreePoint(setup, iteration.result, states[p]))
+        return solved
