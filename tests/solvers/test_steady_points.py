@@ -54,6 +54,22 @@ def _force_schedule(monkeypatch, how: str) -> list[int]:
     return calls
 
 
+def _signal_at_second_batch(monkeypatch) -> list[int]:
+    """SIGINT to this process as :func:`steady_batch.run_points` starts its second call;
+    the sizes of the calls go into the list returned."""
+    sizes: list[int] = []
+    run = steady_batch.run_points
+
+    def signalled(*args):
+        sizes.append(len(args[0]))
+        if len(sizes) == 2:
+            os.kill(os.getpid(), signal.SIGINT)
+        return run(*args)
+
+    monkeypatch.setattr(steady_batch, "run_points", signalled)
+    return sizes
+
+
 def _free_rolling_scenario(folder):
     """:data:`FREE` on the LAT100 with a pressure map higher on one side (as
     ``test_bristle.test_free_rolling_drives_fx_to_zero``): the disk's spin slips the rows
@@ -120,16 +136,7 @@ def test_a_signal_during_a_free_rolling_batch_keeps_the_solved_prefix(monkeypatc
     whole = _force_schedule(monkeypatch, "points")
     treadsim.solve(scenario, threads=2, quiet=True)
     n_calls = len(whole)
-    sizes = []
-    run = steady_batch.run_points
-
-    def signalled(*args):
-        sizes.append(len(args[0]))
-        if len(sizes) == 2:
-            os.kill(os.getpid(), signal.SIGINT)
-        return run(*args)
-
-    monkeypatch.setattr(steady_batch, "run_points", signalled)
+    sizes = _signal_at_second_batch(monkeypatch)
     with interrupts.handling():
         stopped = treadsim.solve(scenario, threads=2, quiet=True).tests[0]
     assert stopped.status == Status.INTERRUPTED
@@ -288,16 +295,7 @@ def test_a_signal_during_a_batch_stops_after_it(monkeypatch):
     monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: "points")
     monkeypatch.setattr(rigid_points, "BATCH_UPDATES", 3 * 5 * 24 * 25)
     monkeypatch.setattr(steady_batch, "BATCH_UPDATES", 3 * 5 * 24 * 25)   # 3 per batch
-    sizes = []
-    run = steady_batch.run_points
-
-    def signalled(*args):
-        sizes.append(len(args[0]))
-        if len(sizes) == 2:
-            os.kill(os.getpid(), signal.SIGINT)
-        return run(*args)
-
-    monkeypatch.setattr(steady_batch, "run_points", signalled)
+    sizes = _signal_at_second_batch(monkeypatch)
     with interrupts.handling():
         stopped = treadsim.solve(scenario, threads=2, quiet=True).tests[0]
     assert sizes == [3, 3]
