@@ -166,13 +166,9 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     measured interleaved; where LLVM loses the time in the plain loop is not pinned down),
     and setting the thread count inside the compiled code would keep Numba from caching
     it. Rows are summed in row order, so the thread count does not change the bits."""
-    if ex.shape[0] * ex.shape[1] >= PARALLEL_MIN_CELLS:
-        _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
-                         row_half_length, params, friction, carcass, cstate, predictor, drive,
-                         cell_g, cell_qy, out, eout)
-        return
     threads = get_num_threads()
-    set_num_threads(1)
+    if ex.shape[0] * ex.shape[1] < PARALLEL_MIN_CELLS:
+        set_num_threads(1)
     try:
         _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
                          row_half_length, params, friction, carcass, cstate, predictor, drive,

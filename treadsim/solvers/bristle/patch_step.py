@@ -107,6 +107,20 @@ def tip_velocity(before: BristleState, ex_after: FloatArray, ey_after: FloatArra
     return _velocity(rate_x, rate_y, setup, coeffs)
 
 
+def _entering(setup: KernelSetup) -> tuple[NDArray[np.int64], NDArray[np.int64], FloatArray]:
+    """The rows with a bristle entering the contact, its cells and their shares of a step
+    (a share of 0 is not built: ``grid.py`` uses a strict ``<``)."""
+    g = setup.grid
+    rows = np.flatnonzero((g.entry >= 0) & (g.entry < g.n_x) & (g.entry_frac > 0.0))
+    return rows, g.entry[rows], g.entry_frac[rows]
+
+
+def _unloaded(setup: KernelSetup) -> NDArray[np.bool_]:
+    """Cells (n_y, n_x) without a bristle in contact: no pressure, or ahead of the entry."""
+    g = setup.grid
+    return (setup.qz <= 0.0) | (np.arange(g.n_x)[None, :] > g.entry[:, None])
+
+
 def _step_cells(before: BristleState, ex_after: FloatArray, ey_after: FloatArray,
                 setup: KernelSetup, dt: float
                 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -114,17 +128,14 @@ def _step_cells(before: BristleState, ex_after: FloatArray, ey_after: FloatArray
     cell (n_y, n_x) in cell order [m, m/s] (module docstring: h = dt, or f_j dt and
     e_old = 0 for the entering bristle); 0 in unloaded cells."""
     g = setup.grid
-    cell = np.arange(g.n_x)
-    k = (cell + before.phase + 1) % g.n_x                # storage of cell i after the step
+    k = (np.arange(g.n_x) + before.phase + 1) % g.n_x    # storage of cell i after the step
     e_x, e_y = ex_after[:, k], ey_after[:, k]
     rate_x = (e_x - before.ex[:, k]) * (1.0 / dt)
     rate_y = (e_y - before.ey[:, k]) * (1.0 / dt)
-    rows = np.flatnonzero((g.entry >= 0) & (g.entry < g.n_x) & (g.entry_frac > 0.0))
-    i = g.entry[rows]                   # (a share of 0 is not built: grid.py, strict <)
-    h = g.entry_frac[rows] * dt
-    rate_x[rows, i] = e_x[rows, i] / h
-    rate_y[rows, i] = e_y[rows, i] / h
-    unloaded = (setup.qz <= 0.0) | (cell[None, :] > g.entry[:, None])
+    rows, i, share = _entering(setup)
+    rate_x[rows, i] = e_x[rows, i] / (share * dt)
+    rate_y[rows, i] = e_y[rows, i] / (share * dt)
+    unloaded = _unloaded(setup)
     for a in (e_x, e_y, rate_x, rate_y):
         a[unloaded] = 0.0
     return e_x, e_y, rate_x, rate_y
@@ -135,12 +146,11 @@ def _velocity(rate_x: FloatArray, rate_y: FloatArray, setup: KernelSetup,
     """``w = V_s(x_mid, y_j) + (e_new - e_old) / h`` (n_y, n_x, 2) [m/s] from the rates of
     :func:`_step_cells`; 0 in unloaded cells."""
     g = setup.grid
-    share = np.ones((g.n_y, g.n_x))
-    rows = np.flatnonzero((g.entry >= 0) & (g.entry < g.n_x))
-    share[rows, g.entry[rows]] = g.entry_frac[rows]
-    x_mid = g.x[None, :] + 0.5 * setup.params[L.P_DX] * share
+    x_mid = np.broadcast_to(g.x + 0.5 * setup.params[L.P_DX], (g.n_y, g.n_x)).copy()
+    rows, i, share = _entering(setup)
+    x_mid[rows, i] = g.x[i] + 0.5 * setup.params[L.P_DX] * share
     v = np.empty((g.n_y, g.n_x, 2))
     v[..., 0] = (coeffs.c_x + coeffs.spin * g.y)[:, None] + rate_x
     v[..., 1] = coeffs.c_y - coeffs.spin * x_mid + rate_y
-    v[(setup.qz <= 0.0) | (np.arange(g.n_x)[None, :] > g.entry[:, None])] = 0.0
+    v[_unloaded(setup)] = 0.0
     return v

@@ -284,7 +284,7 @@ def _point(scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
     def solve_at(kappa: float) -> PointOut:
         v_r = rolling_speed(speed, alpha, kappa)
         if not v_r > 0.0:
-            raise PointFailure(f"slip ratio {kappa:.6g} leaves no forward rolling speed")
+            raise no_rolling_speed(kappa)
         coeffs = slip_coefficients(scenario.machine, scenario.wheel, speed, alpha, camber,
                                    test.path_curvature, v_r)
         if fresh:
@@ -299,6 +299,11 @@ def _point(scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
         return free_rolling(solve_at, setup)
     except PointFailure as failure:
         return point_failure(failure)
+
+
+def no_rolling_speed(kappa: float) -> PointFailure:
+    """The failure of a point at a slip ratio <= -1 (no forward rolling speed)."""
+    return PointFailure(f"slip ratio {kappa:.6g} leaves no forward rolling speed")
 
 
 def point_failure(failure: PointFailure) -> PointOut:

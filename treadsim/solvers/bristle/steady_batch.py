@@ -30,6 +30,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numba
+import numpy as np
+from numpy.typing import NDArray
 
 from ... import interrupts
 from ...points import TestPoints
@@ -37,6 +39,8 @@ from ...scenario_schema import Scenario, SteadyTest
 from ...slip_field import SlipCoefficients, rolling_speed, slip_coefficients
 from .binding import BristleState, KernelSetup, drive_steps
 from .rigid_points import BATCH_UPDATES, PointRun, run_points
+
+FloatArray = NDArray[np.float64]
 
 if TYPE_CHECKING:
     from .steady import FreeRolling, PointOut
@@ -67,6 +71,18 @@ def adopt_state(state: BristleState, solved: BristleState) -> None:
     """Make ``state`` the bristles a point of a :class:`FreeBatch` left."""
     state.ex, state.ey, state.sliding = solved.ex, solved.ey, solved.sliding
     state.phase, state.row_power = solved.phase, solved.row_power
+
+
+def first_pass(scenario: Scenario, test: SteadyTest, pts: TestPoints, p: int,
+               setup: KernelSetup, v_r: float) -> tuple[SlipCoefficients, float, FloatArray]:
+    """Point p's slip field, time step dt = dx / v_r [s] and the drive of its first pass
+    and check step (n_x + 1 steps) at rolling speed ``v_r`` [m/s] > 0."""
+    speed, alpha = float(pts.speed[p]), float(pts.slip_angle[p])
+    coeffs = slip_coefficients(scenario.machine, scenario.wheel, speed, alpha,
+                               float(pts.camber[p]), test.path_curvature, v_r)
+    dt = setup.grid.dx / v_r
+    return coeffs, dt, drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin, dt, 1.0,
+                                   n_steps=scenario.grid.nx + 1)
 
 
 class PointBatch:
@@ -108,11 +124,7 @@ class PointBatch:
             v_r = rolling_speed(speed, alpha, kappa)
             if setup.carcass is not None or setup.thermal is not None or not v_r > 0.0:
                 break
-            coeffs = slip_coefficients(sc.machine, sc.wheel, speed, alpha,
-                                       float(pts.camber[p]), self.test.path_curvature, v_r)
-            dt = setup.grid.dx / v_r
-            drive = drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin, dt, 1.0,
-                                n_steps=n_x + 1)
+            coeffs, dt, drive = first_pass(sc, self.test, pts, p, setup, v_r)
             todo.append((setup, kappa, coeffs, dt, drive, phase))
             phase = (phase + n_x + 1) % n_x if warm else 0
         if len(todo) < 2:
@@ -171,7 +183,7 @@ class FreeBatch:
         A signal held back by the caller's :func:`treadsim.interrupts.deferred` block
         ends the batch before its next solve: the points solved by then (a prefix) are
         kept, the run stops when the block ends."""
-        from .steady import FreeRolling, PointFailure, point_failure, steady_state
+        from .steady import FreeRolling, no_rolling_speed, point_failure, steady_state
 
         sc, pts = self.scenario, self.pts
         todo: list[tuple[int, KernelSetup, FreeRolling]] = []
@@ -193,16 +205,10 @@ class FreeBatch:
                 speed, alpha = float(pts.speed[p]), float(pts.slip_angle[p])
                 v_r = rolling_speed(speed, alpha, iteration.kappa)
                 if not v_r > 0.0:           # as the serial driver's solve_at (_point)
-                    iteration.result = point_failure(PointFailure(
-                        f"slip ratio {iteration.kappa:.6g} leaves no forward rolling speed"))
+                    iteration.result = point_failure(no_rolling_speed(iteration.kappa))
                     continue
-                coeffs = slip_coefficients(sc.machine, sc.wheel, speed, alpha,
-                                           float(pts.camber[p]), self.test.path_curvature,
-                                           v_r)
-                dt = setup.grid.dx / v_r
-                solves.append((p, setup, iteration, coeffs, dt,
-                               drive_steps(coeffs.c_x, coeffs.c_y, coeffs.spin, dt, 1.0,
-                                           n_steps=n_x + 1)))
+                solves.append((p, setup, iteration,
+                               *first_pass(sc, self.test, pts, p, setup, v_r)))
             if not solves:
                 break
             runs = run_points([t[1].grid for t in solves], [t[1].qz for t in solves],
