@@ -35,7 +35,7 @@ from types import FrameType
 from typing import Any
 
 __all__ = ["SIGNALS", "Interrupted", "handling", "deferred", "caught_signal", "signal_name",
-           "guard_startup"]
+           "guard_startup", "check", "held_back"]
 
 SIGNALS: tuple[signal.Signals, ...] = tuple(
     getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
@@ -172,6 +172,15 @@ def guard_startup(line: str, code: int) -> None:
         os._exit(code)
 
     _state.before_guard = {int(s): signal.signal(s, _startup_handler) for s in SIGNALS}
+
+
+def check() -> None:
+    """Raise :class:`Interrupted` again if a signal already raised it inside the current
+    :func:`handling` block but the run went on (the exception was swallowed by code that
+    catches everything, e.g. while a library was being imported): call between units of
+    work so that such a signal still stops the run."""
+    if _state.installed > 0 and _state.caught is not None and _in_main_thread():
+        raise Interrupted(_state.caught)
 
 
 def held_back() -> bool:

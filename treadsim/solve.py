@@ -70,9 +70,11 @@ def solve(scenario: Scenario, *, method: str | None = None, threads: int | None 
         start = time.perf_counter()
         test = None
         try:
+            interrupts.check()          # a signal swallowed during the start-up still stops
             solver.prepare(scenario)
             start = time.perf_counter()
             for test in scenario.test:
+                interrupts.check()
                 n = steady_points(test, scenario).n_points if test.kind == "steady" else 1
                 t0 = time.perf_counter()
                 out = solver.solve_test(

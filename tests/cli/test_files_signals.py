@@ -385,3 +385,27 @@ def test_transient_keeps_its_completed_part(tmp_path, monkeypatch):
     assert t.n_points == 15 < full.n_points
     assert t.fy.tobytes() == full.fy[:15].tobytes()
     assert t.distance.tobytes() == full.distance[:15].tobytes()
+
+
+def test_a_signal_swallowed_by_other_code_still_stops_the_run(tmp_path, monkeypatch, capsys):
+    """Code that catches everything (as some libraries do while importing) can swallow
+    the Interrupted a SIGINT raises: the run still stops before its next unit of work,
+    exit 130 and one line, nothing written (interrupts.check)."""
+    from treadsim.solvers.bristle.method import Bristle
+
+    prepare = Bristle.prepare
+
+    def swallowing(self, scenario):
+        try:
+            signal.raise_signal(signal.SIGINT)
+        except BaseException:     # the swallowing code
+            pass
+        return prepare(self, scenario)
+
+    monkeypatch.setattr(Bristle, "prepare", swallowing)
+    scenario = bristle_copy(tmp_path, points=3)
+    out = tmp_path / "r.h5"
+    assert main(["run", str(scenario), "-o", str(out), "--no-progress"]) == 130
+    line = one_line(capsys)
+    assert "SIGINT" in line and "nothing written" in line
+    assert not out.exists()

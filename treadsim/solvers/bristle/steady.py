@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from ... import interrupts
 from ...carcass import CarcassParameters, carcass_parameters
 from ...grid import BristleGrid
 from ...interrupts import deferred
@@ -145,6 +146,7 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
             if can_batch and pts.free_rolling else None)
     try:
         while done < n:
+            interrupts.check()              # a signal swallowed elsewhere still stops
             if free is not None:
                 with deferred():            # a signal waits for the batch's points
                     solved = free.run(done)
