@@ -2,7 +2,7 @@
 
 ``benchmarks/c/rigid_coulomb.c`` is ``advance_rigid`` on its coulomb path (the radial
 return of ``_advance_row_coulomb``), ``benchmarks/c/rigid_exponential.c`` on its isotropic
-path for the exponential law (``_advance_row_isotropic`` with the Halley solve of
+path for the exponential law (``_advance_rows_isotropic`` with the Halley solve of
 ``contact._isotropic_exponential``): the same arithmetic, the same arguments and array
 layout (C-contiguous, the constants of ``treadsim_kernels.layout`` written to a
 ``layout.h`` at build time), one thread, rows in order.

@@ -23,6 +23,7 @@ Arguments of :func:`advance_rigid` (all float64 unless noted):
   out         (n_steps, N_OUT)      totals after each step, overwritten
 """
 
+import numpy as np
 from numba import njit, prange
 
 from .contact import sliding_speed, update_bristle
@@ -69,14 +70,18 @@ def advance_rigid(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params, f
     mu_slide = sliding_coefficient(friction) if fast else 0.0
     isotropic = params[P_KX] == params[P_KY] and params[P_CX] == params[P_CY]
     path = PATH_COULOMB if fast else PATH_ISOTROPIC if isotropic else PATH_GENERAL
-    if n_y * n_x >= PARALLEL_MIN_CELLS and n_y > 1:
-        for j in prange(n_y):
-            _row(j, path, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
-                 friction, mu_slide, drive, row_out)
+    parallel = n_y * n_x >= PARALLEL_MIN_CELLS and n_y > 1
+    chunks = row_chunks(n_y, n_x, path)
+    if parallel:
+        for b in prange(chunks):
+            _rows((b * n_y) // chunks, ((b + 1) * n_y) // chunks, path, ex, ey, sliding,
+                  phase, x, y, qz, entry, entry_frac, params, friction, mu_slide, drive,
+                  row_out)
     else:   # small grids: starting threads costs more than it saves (and worse when busy)
-        for j in range(n_y):
-            _row(j, path, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
-                 friction, mu_slide, drive, row_out)
+        for b in range(chunks):
+            _rows((b * n_y) // chunks, ((b + 1) * n_y) // chunks, path, ex, ey, sliding,
+                  phase, x, y, qz, entry, entry_frac, params, friction, mu_slide, drive,
+                  row_out)
     sum_rows(row_out, out, 0)
 
 
@@ -89,17 +94,36 @@ coefficient independent of speed with no damping (radial return)."""
 
 
 @njit(cache=True, inline="always")
-def _row(j, path, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params, friction,
-         mu_slide, drive, row_out):
-    if path == PATH_COULOMB:
-        _advance_row_coulomb(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j],
-                             params, mu_slide, drive, row_out)
-    elif path == PATH_ISOTROPIC:
-        _advance_row_isotropic(j, ex, ey, sliding, phase, x, y[j], qz, entry[j],
-                               entry_frac[j], params, friction, drive, row_out)
-    else:
-        _advance_row(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j], params,
-                     friction, drive, row_out)
+def row_chunks(n_y, n_x, path):
+    """Chunks of consecutive rows that :func:`advance_rigid` runs as one unit: every row
+    on its own, except on the isotropic path, whose rows go in blocks
+    (:func:`block_rows`), their number rounded up to a multiple of :data:`CHUNK_MULTIPLE`
+    (equal shares for 1, 2 or 4 threads). Results do not depend on it. (The thread count
+    is not read here: ``numba.get_num_threads`` in compiled code stops it caching.)"""
+    if path != PATH_ISOTROPIC:
+        return n_y
+    chunks = -(-n_y // block_rows(n_x))
+    return min(n_y, -(-chunks // CHUNK_MULTIPLE) * CHUNK_MULTIPLE)
+
+
+CHUNK_MULTIPLE = 4
+""":func:`row_chunks` makes a multiple of this many chunks."""
+
+
+@njit(cache=True, inline="always")
+def _rows(j0, j1, path, ex, ey, sliding, phase, x, y, qz, entry, entry_frac, params,
+          friction, mu_slide, drive, row_out):
+    if path == PATH_ISOTROPIC:
+        _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
+                                params, friction, drive, row_out)
+        return
+    for j in range(j0, j1):
+        if path == PATH_COULOMB:
+            _advance_row_coulomb(j, ex, ey, sliding, phase, x, y[j], qz, entry[j],
+                                 entry_frac[j], params, mu_slide, drive, row_out)
+        else:
+            _advance_row(j, ex, ey, sliding, phase, x, y[j], qz, entry[j], entry_frac[j],
+                         params, friction, drive, row_out)
 
 
 @njit(cache=True)
@@ -226,121 +250,163 @@ def _advance_row_coulomb(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, 
 
 
 SOLVE = 2
-"""``sliding`` marks a bristle between the two passes of :func:`_advance_row_isotropic`
+"""``sliding`` marks a bristle between the two passes of :func:`_advance_rows_isotropic`
 whose stuck stress exceeds the bound (its deflection still the old one)."""
 
 
+ROW_BLOCK_CELLS = 4096
+""":func:`_advance_rows_isotropic` advances rows in blocks of about this many cells (at
+most 16 rows), step by step: the block's sliding bristles of a step are solved in one
+lockstep call, long enough that its fixed cost is spread (exponential law, one thread,
+same run: 200 x 50 0.86x and 400 x 100 0.93x of the time of one call per row), and its
+state (17 bytes per cell) stays in the level-2 cache."""
+
+
+@njit(cache=True, inline="always")
+def block_rows(n_x):
+    """Rows per block of :func:`_advance_rows_isotropic` for rows of n_x cells."""
+    return max(1, min(16, ROW_BLOCK_CELLS // n_x))
+
+
 @njit(cache=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
-def _advance_row_isotropic(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, params,
-                           friction, drive, row_out):
-    """:func:`_advance_row` for isotropic stiffness and damping (K_x = K_y = K,
-    C_x = C_y = C), any friction law, in two passes over the cells behind the entry cell:
+def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
+                            params, friction, drive, row_out):
+    """:func:`_advance_row` of rows ``j0 <= j < j1`` for isotropic stiffness and damping
+    (K_x = K_y = K, C_x = C_y = C), any friction law, in two passes over the cells behind
+    each row's entry cell:
 
     1. branch-free (vectorises): the trial deflection ``e_t = e_old - V_s dt`` and the
        stuck stress ``e* = K e_t - C V_s``; a bristle within its bound sticks and is
        summed, one beyond it is marked :data:`SOLVE`;
     2. the marked bristles only: the sliding speed (:func:`contact.sliding_speed`) and the
        update of :func:`contact.update_bristle`; for the exponential law the marked
-       bristles of both runs are gathered and solved together
+       bristles of a block of rows (:func:`block_rows`) are gathered and solved together
        (:mod:`treadsim_kernels.sliding_lockstep`, vectorised Halley passes).
 
-    The sums may be reassociated (results differ from :func:`_advance_row` by rounding)."""
+    Rows are independent (rigid carcass) and each row's arithmetic and order of sums are
+    the same whatever block it is in, so the results do not depend on j0, j1 or the block
+    size. The sums may be reassociated (results differ from :func:`_advance_row` by
+    rounding)."""
     n_x = ex.shape[1]
     k, c, dxc, da = params[P_KY], params[P_CY], params[P_DX], params[P_DA]
     mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
-    ex_j, ey_j, sl_j, q_j = ex[j], ey[j], sliding[j], qz[j]
     lockstep = int(friction[0]) == F_EXPONENTIAL
-    scratch = lockstep_scratch(n_x if lockstep else 0)
-    for n in range(drive.shape[0]):
-        c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
-        qscale = drive[n, D_QSCALE]
-        vsx = c_x + spin * yj
-        k0 = (phase + n + 1) % n_x
-        d_slide = k * dt + c
-        fx = fy = mz = stick = loaded = power = 0.0
-        count = 0
-        for seg in range(2):
-            lo, hi, off = ring_run(seg, k0, n_x, entry_j)
-            if hi <= lo:
-                continue
-            exs, eys, sls = ex_j[lo + off:hi + off], ey_j[lo + off:hi + off], \
-                sl_j[lo + off:hi + off]
-            qs, xs = q_j[lo:hi], x[lo:hi]
-            sfx, sfy, smz, sst, sld = _isotropic_stick_pass(
-                exs, eys, sls, qs, xs, qscale, vsx, c_y, spin, 0.5 * dxc, dt, k, c,
-                mu_stick, mu_restick)
-            fx += sfx
-            fy += sfy
-            mz += smz
-            stick += sst
-            loaded += sld
-            if lockstep:
-                count = gather_sliding(count, scratch, SOLVE, exs, eys, sls, qs, xs, lo + off,
-                                       lo, qscale, vsx, c_y, spin, 0.5 * dxc, dt, k, c)
-                continue
-            for t in range(qs.shape[0]):
-                if sls[t] != SOLVE:
-                    continue
-                q = qs[t] * qscale
-                vsy = c_y - spin * (xs[t] + 0.5 * dxc)
-                etx = exs[t] - vsx * dt
-                ety = eys[t] - vsy * dt
-                esx = k * etx - c * vsx
-                esy = k * ety - c * vsy
-                v, mu = sliding_speed(esx, esy, d_slide, d_slide, q, friction)
-                m = mu * q
-                f = 1.0 / (d_slide * v + m)
-                exs[t] = etx - v * dt * esx * f
-                eys[t] = ety - v * dt * esy * f
-                sls[t] = 1
-                tx = m * esx * f
-                ty = m * esy * f
-                fx += tx
-                fy += ty
-                mz += xs[t] * ty
-                power += m * v
-        if lockstep:                    # the sliding bristles of both runs together
-            solve_gathered(count, scratch, d_slide, friction)
-            sfx, sfy, smz, spw = scatter_sliding(count, scratch, ex_j, ey_j, sl_j, x,
-                                                 d_slide, dt)
-            fx += sfx
-            fy += sfy
-            mz += smz
-            power += spw
-        mz -= yj * fx
-        clear_front(j, entry_j, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
-        if entry_j >= 0:                # the entering bristle: general update, part step
-            i = entry_j
-            s = (i + k0) % n_x
-            q = qz[j, i] * qscale
-            if q > 0.0:
-                h, xm = entering_path(frac_j, dt, x[i], dxc)
-                loaded += 1.0
-                enx, eny, tx, ty, slides, pw = update_bristle(
-                    0.0, 0.0, vsx, c_y - spin * xm, 0.0, 0.0, h, 0.0, q, k, k, c, c,
-                    mu_stick, friction)
-                ex[j, s] = enx
-                ey[j, s] = eny
-                sliding[j, s] = 1 if slides else 0
-                if slides:
-                    power += pw
-                else:
-                    stick += 1.0
-                fx += tx
-                fy += ty
-                mz += x[i] * ty - yj * tx
-            else:
-                ex[j, s] = 0.0
-                ey[j, s] = 0.0
-                sliding[j, s] = 0
-        store_row(row_out, n, j, fx, fy, mz, stick, loaded, power, da)
+    block = block_rows(n_x)
+    scratch = lockstep_scratch(block * n_x if lockstep else 0)
+    row_sums = np.empty((block, 6))     # F_x, F_y, sum x tau_y, stick, loaded, power
+    slide_sums = np.zeros((block, 4))   # of the solved bristles: F_x, F_y, sum x tau_y, power
+    for b0 in range(j0, j1, block):
+        b1 = min(j1, b0 + block)
+        for n in range(drive.shape[0]):
+            c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], \
+                drive[n, D_DT]
+            qscale = drive[n, D_QSCALE]
+            k0 = (phase + n + 1) % n_x
+            d_slide = k * dt + c
+            count = 0
+            for j in range(b0, b1):
+                vsx = c_x + spin * y[j]
+                ex_j, ey_j, sl_j, q_j = ex[j], ey[j], sliding[j], qz[j]
+                fx = fy = mz = stick = loaded = power = 0.0
+                for seg in range(2):
+                    lo, hi, off = ring_run(seg, k0, n_x, entry[j])
+                    if hi <= lo:
+                        continue
+                    exs, eys, sls = ex_j[lo + off:hi + off], ey_j[lo + off:hi + off], \
+                        sl_j[lo + off:hi + off]
+                    qs, xs = q_j[lo:hi], x[lo:hi]
+                    sfx, sfy, smz, sst, sld = _isotropic_stick_pass(
+                        exs, eys, sls, qs, xs, qscale, vsx, c_y, spin, 0.5 * dxc, dt, k, c,
+                        mu_stick, mu_restick)
+                    fx += sfx
+                    fy += sfy
+                    mz += smz
+                    stick += sst
+                    loaded += sld
+                    if lockstep:
+                        count = gather_sliding(count, scratch, SOLVE, j - b0, exs, eys, sls,
+                                               qs, xs, lo + off, lo, qscale, vsx, c_y, spin,
+                                               0.5 * dxc, dt, k, c)
+                        continue
+                    for t in range(qs.shape[0]):
+                        if sls[t] != SOLVE:
+                            continue
+                        q = qs[t] * qscale
+                        vsy = c_y - spin * (xs[t] + 0.5 * dxc)
+                        etx = exs[t] - vsx * dt
+                        ety = eys[t] - vsy * dt
+                        esx = k * etx - c * vsx
+                        esy = k * ety - c * vsy
+                        v, mu = sliding_speed(esx, esy, d_slide, d_slide, q, friction)
+                        m = mu * q
+                        f = 1.0 / (d_slide * v + m)
+                        exs[t] = etx - v * dt * esx * f
+                        eys[t] = ety - v * dt * esy * f
+                        sls[t] = 1
+                        tx = m * esx * f
+                        ty = m * esy * f
+                        fx += tx
+                        fy += ty
+                        mz += xs[t] * ty
+                        power += m * v
+                r = j - b0
+                row_sums[r, 0] = fx
+                row_sums[r, 1] = fy
+                row_sums[r, 2] = mz
+                row_sums[r, 3] = stick
+                row_sums[r, 4] = loaded
+                row_sums[r, 5] = power
+            if lockstep:                # the sliding bristles of the block together
+                slide_sums[:] = 0.0
+                solve_gathered(count, scratch, d_slide, friction)
+                scatter_sliding(count, scratch, ex, ey, sliding, b0, x, d_slide, dt,
+                                slide_sums)
+            for j in range(b0, b1):
+                r = j - b0
+                fx, fy, mz = row_sums[r, 0], row_sums[r, 1], row_sums[r, 2]
+                stick, loaded, power = row_sums[r, 3], row_sums[r, 4], row_sums[r, 5]
+                if lockstep:
+                    fx += slide_sums[r, 0]
+                    fy += slide_sums[r, 1]
+                    mz += slide_sums[r, 2]
+                    power += slide_sums[r, 3]
+                yj = y[j]
+                vsx = c_x + spin * yj
+                mz -= yj * fx
+                entry_j = entry[j]
+                clear_front(j, entry_j, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
+                if entry_j >= 0:        # the entering bristle: general update, part step
+                    i = entry_j
+                    s = (i + k0) % n_x
+                    q = qz[j, i] * qscale
+                    if q > 0.0:
+                        h, xm = entering_path(entry_frac[j], dt, x[i], dxc)
+                        loaded += 1.0
+                        enx, eny, tx, ty, slides, pw = update_bristle(
+                            0.0, 0.0, vsx, c_y - spin * xm, 0.0, 0.0, h, 0.0, q, k, k, c, c,
+                            mu_stick, friction)
+                        ex[j, s] = enx
+                        ey[j, s] = eny
+                        sliding[j, s] = 1 if slides else 0
+                        if slides:
+                            power += pw
+                        else:
+                            stick += 1.0
+                        fx += tx
+                        fy += ty
+                        mz += x[i] * ty - yj * tx
+                    else:
+                        ex[j, s] = 0.0
+                        ey[j, s] = 0.0
+                        sliding[j, s] = 0
+                store_row(row_out, n, j, fx, fy, mz, stick, loaded, power, da)
 
 
 @njit(cache=True, inline="always", error_model="numpy",
       fastmath={"reassoc", "contract", "nsz", "arcp"})
 def _isotropic_stick_pass(exs, eys, sls, qs, xs, qscale, vsx, c_y, spin, half_dx, dt, k, c,
                           mu_stick, mu_restick):
-    """Pass 1 of :func:`_advance_row_isotropic` over one contiguous run of cells (1-D
+    """Pass 1 of :func:`_advance_rows_isotropic` over one contiguous run of cells (1-D
     views indexed from 0): sticking bristles updated and summed, sliding ones marked
     :data:`SOLVE` and left as they were, cells without pressure cleared. Returns the sums
     ``(F_x, F_y, sum x tau_y, stick count, loaded count)`` of the sticking bristles."""
@@ -355,8 +421,9 @@ def _isotropic_stick_pass(exs, eys, sls, qs, xs, qscale, vsx, c_y, spin, half_dx
         esx = k * etx - c * vsx
         esy = k * ety - c * vsy
         bound = (mu_restick if was else mu_stick) * q
-        slides = inside and esx * esx + esy * esy > bound * bound
-        sticks = inside and not slides
+        over = esx * esx + esy * esy > bound * bound
+        slides = inside & over
+        sticks = inside & (not over)
         exs[t] = etx if sticks else (exs[t] if slides else 0.0)
         eys[t] = ety if sticks else (eys[t] if slides else 0.0)
         sls[t] = SOLVE if slides else 0

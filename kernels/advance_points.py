@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._atomic import fetch_add
-from .advance import _advance_row, _advance_row_coulomb, _advance_row_isotropic
+from .advance import _advance_row, _advance_row_coulomb, _advance_rows_isotropic
 from .layout import P_CX, P_CY, P_KX, P_KY
 from .row_pieces import is_radial_return, sliding_coefficient, sum_rows
 
@@ -100,10 +100,9 @@ def advance_isotropic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, param
             if t >= items.shape[0]:
                 break
             p = items[t, 0]
-            for j in range(items[t, 1], items[t, 2]):
-                _advance_row_isotropic(j, ex[p], ey[p], sliding[p], phase[p], x[p], y[p, j],
-                                       qz[p], entry[p, j], entry_frac[p, j], params[p], friction,
-                                       drive[p], row_out[p])
+            _advance_rows_isotropic(items[t, 1], items[t, 2], ex[p], ey[p], sliding[p],
+                                    phase[p], x[p], y[p], qz[p], entry[p], entry_frac[p],
+                                    params[p], friction, drive[p], row_out[p])
     _sum_points(row_out, out)
 
 

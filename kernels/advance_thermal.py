@@ -227,7 +227,7 @@ def _row(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, params, frict
 def _row_isotropic(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, params,
                    friction, modes, thermal, t_in, drive, row_out, row_tout, cell_power):
     """:func:`_row` for isotropic stiffness and damping (K_x = K_y, C_x = C_y), in the
-    passes of ``advance._advance_row_isotropic`` over each contiguous run of cells behind
+    passes of ``advance._advance_rows_isotropic`` over each contiguous run of cells behind
     the entry cell:
 
     1. branch-free: the trial deflection and stuck stress against the bound

@@ -209,7 +209,8 @@ def _radial_run(exs, eys, sls, new, tangent, cells, qs, xs, ds, qscale, vsx, vsy
         ety = eoy - (vsy0 - spin * xi) * dt - ddy
         e2 = etx * etx + ety * ety
         bound = (mu_restick if sls[t] == 1 else mu_stick) * qk
-        slides = inside and e2 > bound * bound
+        over = e2 > bound * bound
+        slides = inside & over          # & not ``and``: a branch would stop vectorising
         emag = math.sqrt(e2)
         inv_e = 1.0 / max(emag, 1e-300)   # used when sliding: |e_t| > mu q / K > 0
         lim = mu_slide * qk
@@ -240,7 +241,7 @@ def _radial_run(exs, eys, sls, new, tangent, cells, qs, xs, ds, qscale, vsx, vsy
             ex_n[t] = enx
             ey_n[t] = eny
             sl_n[t] = 1 if slides else 0
-            stick += 1.0 if (inside and not slides) else 0.0
+            stick += 1.0 if (inside & (not over)) else 0.0
             loaded += 1.0 if inside else 0.0
             power += (lim * (emag - lim)) if slides else 0.0
             if cells is not None:       # else from the sums of eval_row_radial

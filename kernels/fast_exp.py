@@ -2,7 +2,8 @@
 
 This llvmlite has no vector math library (SVML), so a loop that calls ``math.exp`` calls
 libm's scalar ``exp`` once per element and does not vectorise. :func:`fast_exp` is
-written in additions, multiplications, a ``floor`` and integer bit operations only, so
+written in additions, multiplications, a ``floor`` (``np.floor``: a float, where
+``math.floor`` would convert to an integer and back) and integer bit operations only, so
 that a loop around it compiles to vector instructions:
 
 1. range reduction: ``k = floor(x / ln 2 + 1/2)`` and ``r = x - k ln 2`` with ln 2 split
@@ -33,6 +34,7 @@ CPU without FMA rounds differently, within the same bound.)
 
 import math
 
+import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
@@ -90,7 +92,7 @@ def _power_of_two(k):
 def fast_exp(x):
     """exp(x) for a float64 x, within 2 ulp of ``math.exp`` (see the module doc)."""
     xc = min(max(x, EXP_MIN_ARG), EXP_MAX_ARG)
-    k = math.floor(xc * INV_LN2 + 0.5)
+    k = np.floor(xc * INV_LN2 + 0.5)
     r = (xc - k * LN2_HI) - k * LN2_LO
     # 1 + r + r^2/2 + r^3 Q(r), Q of degree 10 by Estrin's scheme (short dependency chains)
     r2 = r * r
@@ -106,7 +108,7 @@ def fast_exp(x):
     q8a = q89 + C13 * r2
     q = (q03 + q47 * r4) + q8a * r8
     p = 1.0 + r * (1.0 + r * (0.5 + r * q))
-    k1 = math.floor(0.5 * k)
+    k1 = np.floor(0.5 * k)
     y = p * _power_of_two(k1) * _power_of_two(k - k1)
     if x < EXP_MIN_ARG:
         y = 0.0

@@ -141,36 +141,44 @@ def radial_run(exs, eys, sls, qs, xs, qscale_k, vsx, c_y, spin, half_dx, dt, mu_
 
     A bristle sticks while ``|e_t| <= mu q / K`` (mu_restick when it slid, else
     mu_stick), else returns to ``|e| = mu_slide q / K``; cells without pressure are
-    cleared. Branch-free. Returns ``(sum e_x, sum e_y, sum x e_y, stick count, loaded
-    count, sum l (|e_t| - l))`` over the run, ``l = mu_slide q / K`` [m, m, m^2, -, -,
-    m^2]: times K they are F_x, F_y, the x tau_y part of M_z per area, and times K / dt
-    the frictional power per area."""
+    cleared. Returns ``(sum e_x, sum e_y, sum x e_y, stick count, loaded count, sum l
+    (|e_t| - l))`` over the run, ``l = mu_slide q / K`` [m, m, m^2, -, -, m^2]: times K
+    they are F_x, F_y, the x tau_y part of M_z per area, and times K / dt the frictional
+    power per area.
+
+    Written branch-free for the vectoriser: the conditions are combined with ``&`` (a
+    short-circuit ``and`` is a branch), and the ratio ``l / |e_t|`` is computed for every
+    cell (0/0 = NaN where there is no pressure, never selected), so that every choice is
+    a select and each array is stored once per cell. With a conditional division LLVM
+    kept the branches and stored each array up to four times under masks: the loop ran
+    at 0.33-0.39 of this one's speed (one thread, 200 x 50 and 400 x 100, same run)."""
     ex_sum = ey_sum = xey_sum = stick = loaded = power = 0.0
     for t in range(qs.shape[0]):
         qk = qs[t] * qscale_k
         inside = qk > 0.0
-        was = sls[t] == 1
+        mu_b = mu_restick if sls[t] == 1 else mu_stick
         vsy = c_y - spin * (xs[t] + half_dx)
         etx = exs[t] - vsx * dt
         ety = eys[t] - vsy * dt
         e2 = etx * etx + ety * ety
-        bound = (mu_restick if was else mu_stick) * qk
-        slides = e2 > bound * bound
+        bound = mu_b * qk
         emag = math.sqrt(e2)
         lim = mu_slide * qk
-        r = lim / emag if slides else 1.0
-        r = r if inside else 0.0
+        ratio = lim / emag
+        slides = (e2 > bound * bound) & inside
+        sticks = inside & (e2 <= bound * bound)
+        r = ratio if slides else (1.0 if inside else 0.0)
         enx = etx * r
         eny = ety * r
         exs[t] = enx
         eys[t] = eny
-        sls[t] = 1 if (slides and inside) else 0
+        sls[t] = 1 if slides else 0
         ex_sum += enx
         ey_sum += eny
         xey_sum += xs[t] * eny
-        stick += 1.0 if (inside and not slides) else 0.0
+        stick += 1.0 if sticks else 0.0
         loaded += 1.0 if inside else 0.0
-        power += (lim * (emag - lim)) if (slides and inside) else 0.0
+        power += (lim * (emag - lim)) if slides else 0.0
     return ex_sum, ey_sum, xey_sum, stick, loaded, power
 
 

@@ -91,15 +91,15 @@ def halley_step(v, lo, hi, e, span, muk_q, d, tol, accept, inv_vc, n):
     g1sq = g1 * g1
     den = g1sq - 0.5 * gg2
     inv = 1.0 / (g1 * den)          # one division for both candidate steps
-    halley = g1 > 0.0 and abs(gg2) < g1sq
+    halley = (g1 > 0.0) & (abs(gg2) < g1sq)
     v_h = v - g * g1 * g1 * inv     # g g' / (g'^2 - g g''/2)
-    last = halley and abs(v_h - v) <= accept and abs(gg2) <= CURVATURE_ACCEPT * g1sq
+    last = halley & (abs(v_h - v) <= accept) & (abs(gg2) <= CURVATURE_ACCEPT * g1sq)
     v_last = min(max(v_h, lo), hi)
     v_new = v_h if halley else (v - g * den * inv if g1 > 0.0 else 0.5 * (lo + hi))
-    v_new = v_new if lo < v_new < hi else 0.5 * (lo + hi)
+    v_new = v_new if (lo < v_new) & (v_new < hi) else 0.5 * (lo + hi)
     narrow = hi - lo <= tol
-    done = root or last or narrow
-    v_next = v_last if (last and not root) else (v if done else v_new)
+    done = root | last | narrow
+    v_next = v_last if (last & (not root)) else (v if done else v_new)
     return v_next, lo, hi, done
 
 
@@ -112,6 +112,17 @@ def solve_exponential(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, v_c, n):
     :data:`GENERAL` on return) are scratch of length >= count; ``v[:count]`` is
     overwritten. A bristle marked GENERAL (ill-posed, see the module doc) has no v here.
     ``fastmath=False`` explicitly: without it the kernel's flags would be inherited."""
+    for t in range(count):
+        state[t] = ACTIVE
+    solve_marked(count, count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, v_c, n)
+
+
+@njit(cache=True, error_model="numpy", fastmath=False)
+def solve_marked(count, marked, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, v_c, n):
+    """:func:`solve_exponential` for the ``marked`` bristles among ``count`` whose
+    ``state`` is :data:`ACTIVE` on entry; the others (:data:`CONVERGED`) are carried
+    along in the lockstep passes and left as they are (their ``e`` and ``q`` must be
+    finite and normal, say 1: they are computed with and discarded)."""
     inv_vc = 1.0 / v_c
     fall = steepest_fall(mu_s, mu_k, v_c, n)
     for t in range(count):          # the start of the scalar solve
@@ -121,17 +132,22 @@ def solve_exponential(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, v_c, n):
         excess = e[t] - mu_s * qt
         slope0 = d - span * inv_vc if n == 1.0 else d
         v0 = excess / (slope0 if slope0 > 0.0 else d)
-        v[t] = min(max(v0, 0.5 * h * 1e-12), h)
+        go = state[t] == ACTIVE
+        v[t] = min(max(v0, 0.5 * h * 1e-12), h) if go else 0.5
         lo[t] = 0.0
-        hi[t] = h
-        h0[t] = h
-        state[t] = ACTIVE if (n <= 1.0 or d > qt * fall) else GENERAL
+        hi[t] = h if go else 1.0
+        h0[t] = h if go else 1.0
+        well_posed = (n <= 1.0) | (d > qt * fall)
+        state[t] = (ACTIVE if well_posed else GENERAL) if go else CONVERGED
     if n == 1.0:                    # the exponent a constant in each loop (vectorises)
-        done_passes = _passes(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, 1.0)
+        done_passes = _passes(count, marked, e, q, v, lo, hi, h0, state, d, mu_s, mu_k,
+                              inv_vc, 1.0)
     elif n == 2.0:
-        done_passes = _passes(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, 2.0)
+        done_passes = _passes(count, marked, e, q, v, lo, hi, h0, state, d, mu_s, mu_k,
+                              inv_vc, 2.0)
     else:
-        done_passes = _passes(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, n)
+        done_passes = _passes(count, marked, e, q, v, lo, hi, h0, state, d, mu_s, mu_k,
+                              inv_vc, n)
     for t in range(count):          # the few slow ones, one by one, same iteration
         if state[t] != ACTIVE:
             continue
@@ -149,9 +165,10 @@ def solve_exponential(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, v_c, n):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _passes(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, n):
-    """Lockstep passes of :func:`solve_exponential` while at least 1/LOCKSTEP_SHARE of the
-    bristles is active (at most MAX_ITER). Returns the number of passes made."""
+def _passes(count, marked, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, n):
+    """Lockstep passes of :func:`solve_marked` over all ``count`` bristles while at least
+    1/LOCKSTEP_SHARE of the ``marked`` ones is active (at most MAX_ITER). Returns the
+    number of passes made."""
     done_passes = 0
     for _ in range(MAX_ITER):
         active = 0
@@ -166,11 +183,11 @@ def _passes(count, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, n):
             v[t] = vt if go else v[t]
             lo[t] = lot if go else lo[t]
             hi[t] = hit if go else hi[t]
-            still = go and not fin
+            still = go & (not fin)
             state[t] = ACTIVE if still else (CONVERGED if go else st)
             active += 1 if still else 0
         done_passes += 1
-        if active * LOCKSTEP_SHARE < count:
+        if active * LOCKSTEP_SHARE < marked:
             break
     return done_passes
 
@@ -182,21 +199,29 @@ and |e*| / D [m/s]."""
 
 
 @njit(cache=True, inline="always")
-def lockstep_scratch(n_x):
-    """Scratch of one row of n_x cells: ``(work (N_WORK, n_x) float64, where (2, n_x)
-    int64 (storage index, cell index), state (n_x,) uint8)``."""
-    return (np.empty((N_WORK, n_x)), np.empty((2, n_x), dtype=np.int64),
-            np.empty(n_x, dtype=np.uint8))
+def lockstep_scratch(n):
+    """Scratch for up to ``n`` gathered bristles: ``(work (N_WORK, n + LANES) float64,
+    where (3, n) int64 (row of the block, storage index, cell index), state (n + LANES,)
+    uint8)``; the LANES extra entries pad a solve to a multiple of LANES."""
+    return (np.empty((N_WORK, n + LANES)), np.empty((3, n), dtype=np.int64),
+            np.empty(n + LANES, dtype=np.uint8))
+
+
+LANES = 8
+"""A solve is padded to a multiple of this many bristles (the float64 vector width of
+AVX-512; a multiple of 4 and 2 too), so that its lockstep loops run no scalar remainder
+(a scalar Halley step costs about as much as a vector one of 8)."""
 
 
 @njit(cache=True, inline="always")
-def gather_sliding(count, scratch, marked, exs, eys, sls, qs, xs, s0, i0, qscale, vsx, c_y,
-                   spin, half_dx, dt, k, c):
-    """Append the bristles of one contiguous run of cells marked ``marked`` in ``sls``
-    (1-D views from 0; storage index ``s0 + t``, cell ``i0 + t``) to ``scratch`` from
-    position ``count``, with their trial deflection e_t = e_old - V_s dt [m], stuck
-    stress e* = K e_t - C V_s [Pa], |e*| and pressure q [Pa]. Returns the new count.
-    (A branch per cell: along a row the sliding cells are few runs, well predicted.)"""
+def gather_sliding(count, scratch, marked, row, exs, eys, sls, qs, xs, s0, i0, qscale, vsx,
+                   c_y, spin, half_dx, dt, k, c):
+    """Append the bristles of one contiguous run of cells of row ``row`` (of the block)
+    marked ``marked`` in ``sls`` (1-D views from 0; storage index ``s0 + t``, cell ``i0 +
+    t``) to ``scratch`` from position ``count``, with their trial deflection e_t = e_old -
+    V_s dt [m], stuck stress e* = K e_t - C V_s [Pa], |e*| and pressure q [Pa]. Returns
+    the new count. (A branch per cell: along a row the sliding cells are few runs, well
+    predicted.)"""
     work, where, _ = scratch
     for t in range(qs.shape[0]):
         if sls[t] != marked:
@@ -213,21 +238,30 @@ def gather_sliding(count, scratch, marked, exs, eys, sls, qs, xs, s0, i0, qscale
         work[W_ESY, count] = esy
         work[W_E, count] = math.sqrt(esx * esx + esy * esy)
         work[W_Q, count] = q
-        where[0, count] = s0 + t
-        where[1, count] = i0 + t
+        where[0, count] = row
+        where[1, count] = s0 + t
+        where[2, count] = i0 + t
         count += 1
     return count
 
 
 @njit(cache=True, inline="always")
 def solve_gathered(count, scratch, d, friction):
-    """:func:`solve_exponential` on the gathered bristles (exponential law ``friction``,
-    packed as in :mod:`treadsim_kernels.layout`); the GENERAL ones by
-    ``contact.sliding_speed``. Leaves v in ``W_V`` and mu in ``W_MU``."""
+    """:func:`solve_marked` on the gathered bristles, padded to a multiple of
+    :data:`LANES` (exponential law ``friction``, packed as in
+    :mod:`treadsim_kernels.layout`); the GENERAL ones by ``contact.sliding_speed``.
+    Leaves v in ``W_V`` and mu in ``W_MU``."""
     work, _, state = scratch
-    solve_exponential(count, work[W_E], work[W_Q], work[W_V], work[W_LO], work[W_HI],
-                      work[W_H0], state, d, friction[1], friction[2], friction[3],
-                      friction[4])
+    padded = -(-count // LANES) * LANES
+    for u in range(count):
+        state[u] = ACTIVE
+    for u in range(count, padded):
+        state[u] = CONVERGED
+        work[W_E, u] = 1.0
+        work[W_Q, u] = 1.0
+    solve_marked(padded, count, work[W_E], work[W_Q], work[W_V], work[W_LO], work[W_HI],
+                 work[W_H0], state, d, friction[1], friction[2], friction[3],
+                 friction[4])
     for u in range(count):
         if state[u] == GENERAL:
             v, mu = sliding_speed(work[W_ESX, u], work[W_ESY, u], d, d, work[W_Q, u],
@@ -237,27 +271,36 @@ def solve_gathered(count, scratch, d, friction):
 
 
 @njit(cache=True, inline="always")
-def scatter_sliding(count, scratch, ex_j, ey_j, sl_j, x, d, dt):
+def scatter_sliding(count, scratch, ex, ey, sl, j0, x, d, dt, sums):
     """Write the gathered bristles' update (``contact.update_bristle`` sliding branch) to
-    the row's state ``ex_j``, ``ey_j``, ``sl_j`` (1-D, storage order; marked sliding)
-    and return their sums ``(F_x, F_y, sum x tau_y, power)`` per unit area, for cell
-    centres ``x`` [m]. mu is ``(|e*| - D v) / q`` (the force balance of the lockstep
-    solve) except for the GENERAL bristles (mu of ``sliding_speed``)."""
+    the state ``ex``, ``ey``, ``sl`` (n_y, n_x) of rows ``j0 + row`` (storage order;
+    marked sliding) and set ``sums[row] = (F_x, F_y, sum x tau_y, power)`` per unit area
+    of each row's bristles (added in the order gathered; rows without any are left as
+    they are), for cell centres ``x`` [m]. mu is ``(|e*| - D v) / q`` (the force balance
+    of the lockstep solve) except for the GENERAL bristles (mu of ``sliding_speed``)."""
     work, where, state = scratch
-    fx = fy = mz = power = 0.0
-    for u in range(count):
-        esx, esy, q, v = work[W_ESX, u], work[W_ESY, u], work[W_Q, u], work[W_V, u]
-        mu = work[W_MU, u] if state[u] == GENERAL else (work[W_E, u] - d * v) / q
-        m = mu * q
-        f = 1.0 / (d * v + m)
-        s = where[0, u]
-        ex_j[s] = work[W_ETX, u] - v * dt * esx * f
-        ey_j[s] = work[W_ETY, u] - v * dt * esy * f
-        sl_j[s] = 1
-        tx = m * esx * f
-        ty = m * esy * f
-        fx += tx
-        fy += ty
-        mz += x[where[1, u]] * ty
-        power += m * v
-    return fx, fy, mz, power
+    u = 0
+    while u < count:
+        row = where[0, u]
+        ex_j, ey_j, sl_j = ex[j0 + row], ey[j0 + row], sl[j0 + row]
+        fx = fy = mz = power = 0.0
+        while u < count and where[0, u] == row:
+            esx, esy, q, v = work[W_ESX, u], work[W_ESY, u], work[W_Q, u], work[W_V, u]
+            mu = work[W_MU, u] if state[u] == GENERAL else (work[W_E, u] - d * v) / q
+            m = mu * q
+            f = 1.0 / (d * v + m)
+            s = where[1, u]
+            ex_j[s] = work[W_ETX, u] - v * dt * esx * f
+            ey_j[s] = work[W_ETY, u] - v * dt * esy * f
+            sl_j[s] = 1
+            tx = m * esx * f
+            ty = m * esy * f
+            fx += tx
+            fy += ty
+            mz += x[where[2, u]] * ty
+            power += m * v
+            u += 1
+        sums[row, 0] = fx
+        sums[row, 1] = fy
+        sums[row, 2] = mz
+        sums[row, 3] = power

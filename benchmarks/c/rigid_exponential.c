@@ -1,4 +1,4 @@
-/* advance_rigid of kernels/advance.py on its isotropic path (_advance_row_isotropic,
+/* advance_rigid of kernels/advance.py on its isotropic path (_advance_rows_isotropic,
  * _isotropic_stick_pass, contact.update_bristle / sliding_speed) for the exponential law
  * mu = mu_k + (mu_s - mu_k) exp(-(v/v_c)^n): K_x = K_y, C_x = C_y > 0. The sliding speed
  * is contact._isotropic_exponential (Halley safeguarded by bisection) where the root is
