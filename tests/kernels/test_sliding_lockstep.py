@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 from numba import njit
 from treadsim_kernels.contact import _isotropic_exponential, _single_root
-from treadsim_kernels.sliding_lockstep import CONVERGED, GENERAL, solve_exponential
+from treadsim_kernels.sliding_lockstep import (
+    ACTIVE,
+    CONVERGED,
+    GENERAL,
+    solve_exponential,
+    solve_marked,
+)
 
 MU_S, MU_K, V_C = 1.2, 0.6, 0.5
 K, DT = 4.2e8, 1e-4
@@ -96,3 +102,33 @@ def test_ill_posed_bristles_are_marked_general():
     _, state_above = _lockstep(MU_S * q * 1.5, q, 2.0 * d_bound, n)
     assert np.all(state_below == GENERAL)
     assert np.all(state_above == CONVERGED)
+
+
+@pytest.mark.parametrize("n", [1.0, 2.0, 1.5])
+def test_marked_bristles_solve_as_alone_and_the_others_are_carried(n):
+    """solve_marked with every third bristle CONVERGED on entry (the padding and the
+    unmarked cells of the kernel's solves, |e*| = q = 1): the marked ones get bitwise the
+    speeds they get solved alone, the others stay CONVERGED, and for n = 2 an ill-posed
+    bristle among them is marked GENERAL all the same."""
+    d = K * DT + 2.0e6
+    e, q = _cases(203, d, np.random.default_rng(7))
+    if n == 2.0:
+        s = 0.5
+        steepest = (MU_S - MU_K) * n / V_C * math.exp(s * math.log(s) - s)
+        q[10] = 2.0 * d / steepest                    # D = q max(-dmu/dv) / 2: ill-posed
+        e[10] = 1.5 * MU_S * q[10]
+    marked = np.ones(e.shape[0], dtype=bool)
+    marked[1::3] = False
+    marked[10] = True
+    ee, qq = np.where(marked, e, 1.0), np.where(marked, q, 1.0)
+    m = e.shape[0]
+    v, lo, hi, h0 = (np.empty(m) for _ in range(4))
+    state = np.where(marked, ACTIVE, CONVERGED).astype(np.uint8)
+    solve_marked(m, int(marked.sum()), ee, qq, v, lo, hi, h0, state, d, MU_S, MU_K, V_C, n)
+    v_alone, state_alone = _lockstep(e[marked].copy(), q[marked].copy(), d, n)
+    assert np.array_equal(state[marked], state_alone)
+    ok = state_alone == CONVERGED
+    assert np.array_equal(v[marked][ok], v_alone[ok])            # bitwise
+    assert np.all(state[~marked] == CONVERGED)
+    if n == 2.0:
+        assert state[10] == GENERAL
