@@ -43,10 +43,17 @@ def _scenario(friction: str, tread_extra: str = "", steady: str | None = None,
                                                  steady_state=steady, machine=machine))
 
 
-def _force_schedule(monkeypatch, how: str) -> list[int]:
-    """Force :func:`rigid_points.schedule` to ``how``; the sizes of the batches that
-    :func:`steady_batch.run_points` runs go into the list returned."""
+def _schedule_always(monkeypatch, how: str) -> None:
+    """Force :func:`rigid_points.schedule` to ``how`` and let batches run however small
+    (:func:`rigid_points.batch_pays`)."""
     monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: how)
+    monkeypatch.setattr(rigid_points, "PARALLEL_MIN_UPDATES", 0)
+
+
+def _force_schedule(monkeypatch, how: str) -> list[int]:
+    """:func:`_schedule_always`; the sizes of the batches that
+    :func:`steady_batch.run_points` runs go into the list returned."""
+    _schedule_always(monkeypatch, how)
     calls: list[int] = []
     run = steady_batch.run_points
     monkeypatch.setattr(steady_batch, "run_points",
@@ -177,7 +184,7 @@ def test_points_that_need_more_passes_keep_the_serial_bits(warm, monkeypatch):
     scenario = scenario.model_copy(update={"steady_state": steady})
     serial = treadsim.solve(scenario, threads=1, quiet=True)
     assert set(serial.tests[0].passes) == {2}
-    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: "points")
+    _schedule_always(monkeypatch, "points")
     calls = []
     run = steady_batch.run_points
     monkeypatch.setattr(steady_batch, "run_points",
@@ -190,7 +197,7 @@ def test_points_that_need_more_passes_keep_the_serial_bits(warm, monkeypatch):
 def test_cold_start_points_are_bitwise_the_serial_driver(monkeypatch):
     scenario = _scenario(COULOMB, "", steady="warm_start = false")
     serial = treadsim.solve(scenario, threads=1, quiet=True)
-    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: "points")
+    _schedule_always(monkeypatch, "points")
     assert_bitwise_equal(serial, treadsim.solve(scenario, threads=2, quiet=True), "cold")
 
 
@@ -201,6 +208,19 @@ def test_default_schedule_follows_size_and_threads():
     assert rigid_points.schedule(4, 20, big, threads=2) == "points"
     assert rigid_points.schedule(3, 20, big, threads=2) == "rows"
     assert rigid_points.schedule(1, 3, big, threads=2) == "serial"
+    # the exponential law's loop costs 10 coulomb updates per update, the general one 20
+    assert rigid_points.schedule(4, 20, big // 10, threads=2, loop="isotropic") == "points"
+    assert rigid_points.schedule(4, 20, big // 10 - 1, threads=2, loop="isotropic") == "serial"
+    assert rigid_points.schedule(4, 20, big // 20, threads=2, loop="general") == "points"
+
+
+def test_batch_cap_is_the_smaller_of_work_and_scratch():
+    # 200 x 20 bristles, 201 steps: 480e6 / (20 * 200 * 201) = 597 coulomb points of work,
+    # 64 MiB / (201 * 20 * 48 B) = 347.8 points of row_out: 347; the exponential law's
+    # loop (10x the cost): 59.7 -> 59; one point at least
+    assert rigid_points.batch_cap(20, 200, "coulomb") == 347
+    assert rigid_points.batch_cap(20, 200, "isotropic") == 59
+    assert rigid_points.batch_cap(2000, 2000, "general") == 1
 
 
 @pytest.mark.parametrize("n_rows", [1, 3, 4, 5, 20, 21])
@@ -292,9 +312,8 @@ def test_a_signal_during_a_batch_stops_after_it(monkeypatch):
     sweep's."""
     scenario = _scenario(COULOMB, "")
     serial = treadsim.solve(scenario, threads=1, quiet=True).tests[0]
-    monkeypatch.setattr(rigid_points, "schedule", lambda *args, **kw: "points")
-    monkeypatch.setattr(rigid_points, "BATCH_UPDATES", 3 * 5 * 24 * 25)
-    monkeypatch.setattr(steady_batch, "BATCH_UPDATES", 3 * 5 * 24 * 25)   # 3 per batch
+    _schedule_always(monkeypatch, "points")
+    monkeypatch.setattr(rigid_points, "BATCH_UPDATES", 3 * 5 * 24 * 25)   # 3 per batch
     sizes = _signal_at_second_batch(monkeypatch)
     with interrupts.handling():
         stopped = treadsim.solve(scenario, threads=2, quiet=True).tests[0]

@@ -28,24 +28,50 @@ from numpy.typing import NDArray
 from treadsim_kernels import layout as L
 from treadsim_kernels.advance_points import KERNELS, row_loop
 
-__all__ = ["PARALLEL_MIN_UPDATES", "BATCH_UPDATES", "PointRun", "schedule", "run_rows",
-           "run_points", "loop_of"]
+__all__ = ["PARALLEL_MIN_UPDATES", "BATCH_UPDATES", "LOOP_COST", "PointRun", "batch_cap",
+           "batch_pays",
+           "schedule", "run_rows", "run_points", "loop_of"]
 
 FloatArray = NDArray[np.float64]
 
-PARALLEL_MIN_UPDATES = 1_000_000
-"""A kernel call with fewer bristle updates (cells x steps) runs on the calling thread:
-threads that are woken for less work wait for each other longer than they save, the more
-so when another process keeps a core busy (issue 14)."""
+LOOP_COST = {"coulomb": 1.0, "isotropic": 10.0, "general": 20.0}
+"""Time of a bristle update on each row loop (:data:`treadsim_kernels.advance_points.
+ROW_LOOPS`) relative to the coulomb loop's, for scheduling: one thread, 2026-12-24, same
+run, 200 x 50: coulomb 902 M/s, the exponential law on the isotropic loop 112 M/s, the
+general loop 48 M/s (coulomb, K_x != K_y) and 12 M/s (exponential law)."""
 
-BATCH_UPDATES = 32_000_000
-"""Bristle updates of one batch of points at most (:func:`run_points`): one call of
-~0.04 s on two threads for the constant-mu laws and ~0.25 s for the exponential law
-(800 and 130 M/s measured on 2 threads), so that a signal is honoured within about that
-between calls (:mod:`treadsim.interrupts`); with 8 M, beside a process keeping a core
-busy, the waits for the thread sharing that core at the end of each call made the
-default 1.14-1.22x slower than ``--threads 1`` (1.09x with 32 M). The call's scratch
-``row_out`` is 48 B per row and step: ~64 MB at 32 M updates on a 24-cell row."""
+PARALLEL_MIN_UPDATES = 240_000_000
+"""A kernel call of fewer coulomb-equivalent bristle updates (updates x
+:data:`LOOP_COST`), about 0.2 s on one thread, runs on the calling thread: beside a
+process that keeps a core busy, every call on two threads waits 5-35 ms for the thread
+that shares that core to be scheduled (a tiny parallel call took 8 ms there against
+0.01 ms idle), which a shorter call does not win back (issue 14)."""
+
+BATCH_UPDATES = 480_000_000
+"""Coulomb-equivalent bristle updates of one batch of points at most (:func:`batch_cap`,
+:func:`run_points`): about 0.4 s on one thread and 0.2-0.3 s on two, so that a signal is
+honoured within about that between calls (:mod:`treadsim.interrupts`) and a batch is
+long enough to pay for its threads (:data:`PARALLEL_MIN_UPDATES`)."""
+
+BATCH_ROW_OUT_BYTES = 64 * 2**20
+"""A batch's scratch ``row_out`` (48 B per row and step) stays below this."""
+
+
+def batch_cap(n_y: int, n_x: int, loop: str) -> int:
+    """Points per batch (at least 1) of points of n_y x n_x bristles on row loop ``loop``
+    whose first pass and check step take n_x + 1 steps: :data:`BATCH_UPDATES` and
+    :data:`BATCH_ROW_OUT_BYTES`."""
+    steps = n_x + 1
+    by_work = BATCH_UPDATES / (n_y * n_x * steps * LOOP_COST[loop])
+    by_memory = BATCH_ROW_OUT_BYTES / (steps * n_y * L.N_OUT * 8)
+    return max(1, int(min(by_work, by_memory)))
+
+
+def batch_pays(n_points: int, n_y: int, n_x: int, loop: str) -> bool:
+    """True when a batch of ``n_points`` points (first pass and check step, n_x + 1
+    steps) is long enough to run on more threads (:data:`PARALLEL_MIN_UPDATES`): below
+    that the points are solved one after the other as on one thread."""
+    return n_points * n_y * n_x * (n_x + 1) * LOOP_COST[loop] >= PARALLEL_MIN_UPDATES
 
 
 def loop_of(params: FloatArray, friction: FloatArray) -> str:
@@ -53,12 +79,13 @@ def loop_of(params: FloatArray, friction: FloatArray) -> str:
     return row_loop(params, friction)
 
 
-def schedule(n_points: int, n_rows: int, updates: int, threads: int | None = None) -> str:
+def schedule(n_points: int, n_rows: int, updates: int, threads: int | None = None,
+             loop: str = "coulomb") -> str:
     """``points``, ``rows`` or ``serial`` for a call of ``n_points`` points of ``n_rows``
-    rows and ``updates`` bristle updates in all, on ``threads`` threads (default: Numba's
-    current count)."""
+    rows and ``updates`` bristle updates in all on row loop ``loop``, on ``threads``
+    threads (default: Numba's current count)."""
     threads = numba.get_num_threads() if threads is None else threads
-    if threads < 2 or updates < PARALLEL_MIN_UPDATES:
+    if threads < 2 or updates * LOOP_COST[loop] < PARALLEL_MIN_UPDATES:
         return "serial"
     if n_points >= 2 * threads:
         return "points"
@@ -72,8 +99,9 @@ def run_rows(ex: FloatArray, ey: FloatArray, sliding: NDArray[np.uint8], phase: 
     """:func:`treadsim_kernels.advance_rigid`'s call (same arguments, one point), run on
     the rows in parallel or serially as :func:`schedule` chooses."""
     n_y, n_x = ex.shape
-    how = schedule(1, n_y, n_y * n_x * drive.shape[0])
-    _call(KERNELS[loop_of(params, friction)], how,
+    loop = loop_of(params, friction)
+    how = schedule(1, n_y, n_y * n_x * drive.shape[0], loop=loop)
+    _call(KERNELS[loop], how,
           (ex[None], ey[None], sliding[None], np.array([phase], dtype=np.int64), x[None],
            y[None], qz[None], entry[None], entry_frac[None], params[None], friction,
            drive[None]), _items(1, n_y, per_row=how == "rows"), row_out[None], out[None])
@@ -145,7 +173,7 @@ def run_points(grids: list, qz: list[FloatArray], params: list[FloatArray],
     ``grids[p]`` (:class:`treadsim.grid.BristleGrid`, one shape (n_y, n_x) for all),
     ``qz[p]`` (n_y, n_x) [Pa] and ``params[p]`` (N_PARAMS,) are the points' packed inputs;
     ``friction`` their packed law (one law, one row loop). The caller bounds the batch
-    (:data:`BATCH_UPDATES`)."""
+    (:func:`batch_cap`)."""
     n_p = len(grids)
     n_y, n_x = grids[0].n_y, grids[0].n_x
     n_steps = drives[0].shape[0]
@@ -159,8 +187,9 @@ def run_points(grids: list, qz: list[FloatArray], params: list[FloatArray],
             np.ascontiguousarray(np.stack(drives)))
     row_out = np.empty((n_p, n_steps, n_y, L.N_OUT))
     out = np.empty((n_p, n_steps, L.N_OUT))
-    how = schedule(n_p, n_y, n_p * n_y * n_x * n_steps)
-    _call(KERNELS[loop_of(params[0], friction)], how, args,
+    loop = loop_of(params[0], friction)
+    how = schedule(n_p, n_y, n_p * n_y * n_x * n_steps, loop=loop)
+    _call(KERNELS[loop], how, args,
           _items(n_p, n_y, per_row=how == "rows"), row_out, out)
     return [PointRun(out[p], ex[p], ey[p], sliding[p], (phases[p] + n_steps) % n_x,
                      row_out[p, -1, :, L.O_POWER].copy()) for p in range(n_p)]

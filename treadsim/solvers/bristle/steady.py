@@ -139,10 +139,13 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
         if progress:
             progress(1)
 
-    can_batch = batchable(scenario, pts, heat is not None)
-    batch = (PointBatch(scenario, test, pts, lambda fz: _steady_setup(scenario, fz, grids))
+    def setup_of(fz: float) -> KernelSetup:
+        return _steady_setup(scenario, fz, grids)
+
+    can_batch = batchable(scenario, pts, heat is not None, setup_of)
+    batch = (PointBatch(scenario, test, pts, setup_of)
              if can_batch and not pts.free_rolling else None)
-    free = (FreeBatch(scenario, test, pts, lambda fz: _steady_setup(scenario, fz, grids))
+    free = (FreeBatch(scenario, test, pts, setup_of)
             if can_batch and pts.free_rolling else None)
     try:
         while done < n:

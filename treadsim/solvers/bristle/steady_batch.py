@@ -37,8 +37,9 @@ from ... import interrupts
 from ...points import TestPoints
 from ...scenario_schema import Scenario, SteadyTest
 from ...slip_field import SlipCoefficients, rolling_speed, slip_coefficients
+from . import rigid_points
 from .binding import BristleState, KernelSetup, drive_steps
-from .rigid_points import BATCH_UPDATES, PointRun, run_points
+from .rigid_points import PointRun, batch_cap, loop_of, run_points
 
 FloatArray = NDArray[np.float64]
 
@@ -49,15 +50,31 @@ __all__ = ["PointBatch", "BatchPoint", "FreeBatch", "FreePoint", "batchable", "a
            "adopt_state"]
 
 
-def batchable(scenario: Scenario, pts: TestPoints, heated: bool) -> bool:
+def batchable(scenario: Scenario, pts: TestPoints, heated: bool, setup_of) -> bool:
     """True when the points of a steady test can run in batches: a rigid carcass, no
-    flash heating, more than one thread, and two points fitting into one batch
-    (:data:`BATCH_UPDATES`); :class:`PointBatch` for given slip ratios, :class:`FreeBatch`
-    for free rolling."""
-    n_x, n_y = scenario.grid.nx, scenario.grid.ny
-    return (scenario.carcass.model != "elastic" and not heated
-            and pts.n_points > 1 and numba.get_num_threads() > 1
-            and 2 * n_y * n_x * (n_x + 1) <= BATCH_UPDATES)
+    flash heating, more than one thread, two points fitting into one batch
+    (:func:`.rigid_points.batch_cap`; ``setup_of(fz)`` the packed inputs at load fz [N])
+    and a full batch long enough to pay for its threads
+    (:func:`.rigid_points.batch_pays`); :class:`PointBatch` for given slip ratios,
+    :class:`FreeBatch` for free rolling."""
+    if (scenario.carcass.model == "elastic" or heated or pts.n_points < 2
+            or numba.get_num_threads() < 2):
+        return False
+    n_y, n_x = scenario.grid.ny, scenario.grid.nx
+    loop = _loop(pts, setup_of)
+    cap = batch_cap(n_y, n_x, loop)
+    return cap >= 2 and rigid_points.batch_pays(min(cap, pts.n_points), n_y, n_x, loop)
+
+
+def _loop(pts: TestPoints, setup_of) -> str:
+    """The row loop of the test's points (its first point's)."""
+    setup = setup_of(float(pts.load[0]))
+    return loop_of(setup.params, setup.friction)
+
+
+def _cap(scenario: Scenario, pts: TestPoints, setup_of) -> int:
+    """Points per batch of the test's grid and row loop."""
+    return batch_cap(scenario.grid.ny, scenario.grid.nx, _loop(pts, setup_of))
 
 
 def adopt(state: BristleState, run: PointRun) -> None:
@@ -92,8 +109,7 @@ class PointBatch:
     def __init__(self, scenario: Scenario, test: SteadyTest, pts: TestPoints,
                  setup_of) -> None:
         self.scenario, self.test, self.pts, self.setup_of = scenario, test, pts, setup_of
-        n_x, n_y = scenario.grid.nx, scenario.grid.ny
-        self.cap = max(1, BATCH_UPDATES // (n_y * n_x * (n_x + 1)))
+        self.cap = _cap(scenario, pts, setup_of)
         self.pause = 0      # points the serial driver takes before the next batch
         self.backoff = 1    # the pause after the next rejected point
         self.last_whole = False
@@ -172,8 +188,7 @@ class FreeBatch:
     def __init__(self, scenario: Scenario, test: SteadyTest, pts: TestPoints,
                  setup_of) -> None:
         self.scenario, self.test, self.pts, self.setup_of = scenario, test, pts, setup_of
-        n_x, n_y = scenario.grid.nx, scenario.grid.ny
-        self.cap = max(1, BATCH_UPDATES // (n_y * n_x * (n_x + 1)))
+        self.cap = _cap(scenario, pts, setup_of)
 
     def run(self, first: int) -> list[FreePoint]:
         """Solve points ``first, first + 1, ...`` (at most :attr:`cap`) together; the
