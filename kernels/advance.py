@@ -257,8 +257,9 @@ whose stuck stress exceeds the bound (its deflection still the old one)."""
 ROW_BLOCK_CELLS = 4096
 """:func:`_advance_rows_isotropic` advances rows in blocks of about this many cells (at
 most 16 rows), step by step: the block's sliding bristles of a step are solved in one
-lockstep call, long enough that its fixed cost is spread (exponential law, one thread,
-same run: 200 x 50 0.86x and 400 x 100 0.93x of the time of one call per row), and its
+lockstep call, long enough that its fixed cost is spread (with the padding to 8 lanes
+of :func:`sliding_lockstep.solve_gathered`: 0.92x / 0.94x the time of one call per row
+and step, exponential law, one thread, 200 x 50 / 400 x 100, same process), and its
 state (17 bytes per cell) stays in the level-2 cache."""
 
 
