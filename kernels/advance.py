@@ -45,14 +45,17 @@ from .layout import (
 )
 from .row_pieces import (
     clear_front,
+    clear_state,
     entering_path,
     is_radial_return,
     radial_entry,
     radial_run,
     ring_run,
     sliding_coefficient,
+    sliding_update,
     store_row,
     sum_rows,
+    trial_stress,
 )
 from .sliding_lockstep import (
     gather_sliding,
@@ -332,24 +335,17 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
                     for t in range(qs.shape[0]):
                         if sls[t] != SOLVE:
                             continue
-                        q = qs[t] * qscale
-                        vsy = c_y - spin * (xs[t] + 0.5 * dxc)
-                        etx = exs[t] - vsx * dt
-                        ety = eys[t] - vsy * dt
-                        esx = k * etx - c * vsx
-                        esy = k * ety - c * vsy
+                        q, _, etx, ety, esx, esy = trial_stress(
+                            exs[t], eys[t], qs[t], xs[t], qscale, vsx, c_y, spin, 0.5 * dxc,
+                            dt, k, c)
                         v, mu = sliding_speed(esx, esy, d_slide, d_slide, q, friction)
-                        m = mu * q
-                        f = 1.0 / (d_slide * v + m)
-                        exs[t] = etx - v * dt * esx * f
-                        eys[t] = ety - v * dt * esy * f
+                        exs[t], eys[t], tx, ty, pw = sliding_update(etx, ety, esx, esy, v,
+                                                                    mu * q, d_slide, dt)
                         sls[t] = 1
-                        tx = m * esx * f
-                        ty = m * esy * f
                         fx += tx
                         fy += ty
                         mz += xs[t] * ty
-                        power += m * v
+                        power += pw
                 r = j - b0
                 row_sums[r, 0] = fx
                 row_sums[r, 1] = fy
@@ -397,9 +393,7 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
                         fy += ty
                         mz += x[i] * ty - yj * tx
                     else:
-                        ex[j, s] = 0.0
-                        ey[j, s] = 0.0
-                        sliding[j, s] = 0
+                        clear_state(j, s, (ex, ey, sliding))
                 store_row(row_out, n, j, fx, fy, mz, stick, loaded, power, da)
 
 

@@ -67,7 +67,15 @@ from .layout import (
     TO_T_MAX,
 )
 from .master_curve import pressure_factor
-from .row_pieces import clear_front, entering_path, ring_run, store_row, sum_rows
+from .row_pieces import (
+    clear_front,
+    entering_path,
+    ring_run,
+    sliding_update,
+    store_row,
+    sum_rows,
+    trial_stress,
+)
 from .thermal import advance_modes, flash_rise, modal_coefficients
 from .thermal_friction import shift_factor, shifted_law
 
@@ -295,29 +303,20 @@ def _row_isotropic(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, par
             for t in range(qs.shape[0]):          # 2. the sliding bristles
                 if sls[t] != SOLVE:
                     continue
-                q = qs[t] * qscale
-                vsy = c_y - spin * (xs[t] + 0.5 * dxc)
-                etx = exs[t] - vsx * dt
-                ety = eys[t] - vsy * dt
-                esx = k * etx - c * vsx
-                esy = k * ety - c * vsy
+                q, vsy, etx, ety, esx, esy = trial_stress(
+                    exs[t], eys[t], qs[t], xs[t], qscale, vsx, c_y, spin, 0.5 * dxc, dt, k, c)
                 rise = 0.0
                 for m in range(n_modes):
                     rise += weight[m] * zs[t, m]
                 f = pressure_factor(q, p_ref, n_p)
                 shifted_law(friction, shift_factor(t_in + rise, t_ref, c1, c2), f, law)
                 v, mu = sliding_speed(esx, esy, d_slide, d_slide, q, law)
-                m_q = mu * q
-                g = 1.0 / (d_slide * v + m_q)
-                exs[t] = etx - v * dt * esx * g
-                eys[t] = ety - v * dt * esy * g
+                exs[t], eys[t], tx, ty, pw = sliding_update(etx, ety, esx, esy, v, mu * q,
+                                                            d_slide, dt)
                 sls[t] = 1
-                tx = m_q * esx * g
-                ty = m_q * esy * g
                 fx += tx
                 fy += ty
                 mz += xs[t] * ty
-                pw = m_q * v
                 power += pw
                 if record:
                     cell_power[j, lo + t] = pw

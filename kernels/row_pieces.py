@@ -10,6 +10,8 @@ equations in ``docs/physics.md`` ("The bristle grid", "Elastic carcass").
 * :func:`clear_front`, :func:`set_cell`, :func:`clear_state`: cells without a bristle;
 * :func:`entering_path`, :func:`radial_entry`: the bristle entering the contact;
 * :func:`radial_run`: the radial-return update of a contiguous run of cells;
+* :func:`trial_stress`, :func:`sliding_update`: a sliding bristle's trial and update
+  under an isotropic law;
 * :func:`store_row`, :func:`sum_rows`: a row's per-step sums, and their totals over rows
   in the fixed order 0..n_y-1 (bitwise the same for any thread count).
 """
@@ -180,6 +182,31 @@ def radial_run(exs, eys, sls, qs, xs, qscale_k, vsx, c_y, spin, half_dx, dt, mu_
         loaded += 1.0 if inside else 0.0
         power += (lim * (emag - lim)) if slides else 0.0
     return ex_sum, ey_sum, xey_sum, stick, loaded, power
+
+
+@njit(cache=True, inline="always")
+def trial_stress(ex_old, ey_old, q_cell, x_cell, qscale, vsx, c_y, spin, half_dx, dt, k, c):
+    """A bristle behind the entry cell over a whole step under an isotropic law: its
+    pressure ``q = q_cell qscale`` [Pa], the slip field's ``V_s,y = c_y - spin (x_cell +
+    dx/2)`` [m/s], the trial deflection ``e_t = e_old - V_s dt`` [m] and the stuck stress
+    ``e* = K e_t - C V_s`` [Pa]: ``(q, vsy, etx, ety, esx, esy)``."""
+    q = q_cell * qscale
+    vsy = c_y - spin * (x_cell + half_dx)
+    etx = ex_old - vsx * dt
+    ety = ey_old - vsy * dt
+    return q, vsy, etx, ety, k * etx - c * vsx, k * ety - c * vsy
+
+
+@njit(cache=True, inline="always")
+def sliding_update(etx, ety, esx, esy, v, m, d, dt):
+    """The sliding branch of ``contact.update_bristle`` for isotropic stiffness and
+    damping: from the trial deflection ``e_t`` [m], the stuck stress ``e*`` [Pa], the
+    sliding speed v [m/s] and ``m = mu q`` [Pa], with ``d = K dt + C`` [N s/m^3], the new
+    deflection ``e = e_t - v dt e* / (d v + m)`` [m], the stress ``tau = m e* / (d v +
+    m)`` [Pa] and the frictional power per area ``m v`` [W/m^2]: ``(e_x, e_y, tau_x,
+    tau_y, power)``."""
+    f = 1.0 / (d * v + m)
+    return etx - v * dt * esx * f, ety - v * dt * esy * f, m * esx * f, m * esy * f, m * v
 
 
 @njit(cache=True, inline="always")

@@ -33,6 +33,7 @@ from numba import njit
 
 from .contact import CURVATURE_ACCEPT, HALLEY_ACCEPT, MAX_ITER, REL_TOL, sliding_speed
 from .fast_exp import fast_exp
+from .row_pieces import sliding_update, trial_stress
 
 __all__ = ["ACTIVE", "CONVERGED", "GENERAL", "gather_sliding", "halley_step",
            "lockstep_scratch", "scatter_sliding", "solve_exponential",
@@ -226,12 +227,8 @@ def gather_sliding(count, scratch, marked, row, exs, eys, sls, qs, xs, s0, i0, q
     for t in range(qs.shape[0]):
         if sls[t] != marked:
             continue
-        q = qs[t] * qscale
-        vsy = c_y - spin * (xs[t] + half_dx)
-        etx = exs[t] - vsx * dt
-        ety = eys[t] - vsy * dt
-        esx = k * etx - c * vsx
-        esy = k * ety - c * vsy
+        q, _, etx, ety, esx, esy = trial_stress(exs[t], eys[t], qs[t], xs[t], qscale, vsx,
+                                                c_y, spin, half_dx, dt, k, c)
         work[W_ETX, count] = etx
         work[W_ETY, count] = ety
         work[W_ESX, count] = esx
@@ -287,18 +284,14 @@ def scatter_sliding(count, scratch, ex, ey, sl, j0, x, d, dt, sums):
         while u < count and where[0, u] == row:
             esx, esy, q, v = work[W_ESX, u], work[W_ESY, u], work[W_Q, u], work[W_V, u]
             mu = work[W_MU, u] if state[u] == GENERAL else (work[W_E, u] - d * v) / q
-            m = mu * q
-            f = 1.0 / (d * v + m)
             s = where[1, u]
-            ex_j[s] = work[W_ETX, u] - v * dt * esx * f
-            ey_j[s] = work[W_ETY, u] - v * dt * esy * f
+            ex_j[s], ey_j[s], tx, ty, pw = sliding_update(work[W_ETX, u], work[W_ETY, u],
+                                                          esx, esy, v, mu * q, d, dt)
             sl_j[s] = 1
-            tx = m * esx * f
-            ty = m * esy * f
             fx += tx
             fy += ty
             mz += x[where[2, u]] * ty
-            power += m * v
+            power += pw
             u += 1
         sums[row, 0] = fx
         sums[row, 1] = fy
