@@ -339,8 +339,8 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
                             exs[t], eys[t], qs[t], xs[t], qscale, vsx, c_y, spin, 0.5 * dxc,
                             dt, k, c)
                         v, mu = sliding_speed(esx, esy, d_slide, d_slide, q, friction)
-                        exs[t], eys[t], tx, ty, pw = sliding_update(etx, ety, esx, esy, v,
-                                                                    mu * q, d_slide, dt)
+                        exs[t], eys[t], tx, ty, pw = sliding_update(
+                            etx, ety, esx, esy, v, mu * q, d_slide * v + mu * q, dt)
                         sls[t] = 1
                         fx += tx
                         fy += ty

@@ -312,7 +312,7 @@ def _row_isotropic(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, par
                 shifted_law(friction, shift_factor(t_in + rise, t_ref, c1, c2), f, law)
                 v, mu = sliding_speed(esx, esy, d_slide, d_slide, q, law)
                 exs[t], eys[t], tx, ty, pw = sliding_update(etx, ety, esx, esy, v, mu * q,
-                                                            d_slide, dt)
+                                                            d_slide * v + mu * q, dt)
                 sls[t] = 1
                 fx += tx
                 fy += ty

@@ -198,14 +198,14 @@ def trial_stress(ex_old, ey_old, q_cell, x_cell, qscale, vsx, c_y, spin, half_dx
 
 
 @njit(cache=True, inline="always")
-def sliding_update(etx, ety, esx, esy, v, m, d, dt):
+def sliding_update(etx, ety, esx, esy, v, m, den, dt):
     """The sliding branch of ``contact.update_bristle`` for isotropic stiffness and
     damping: from the trial deflection ``e_t`` [m], the stuck stress ``e*`` [Pa], the
-    sliding speed v [m/s] and ``m = mu q`` [Pa], with ``d = K dt + C`` [N s/m^3], the new
-    deflection ``e = e_t - v dt e* / (d v + m)`` [m], the stress ``tau = m e* / (d v +
-    m)`` [Pa] and the frictional power per area ``m v`` [W/m^2]: ``(e_x, e_y, tau_x,
-    tau_y, power)``."""
-    f = 1.0 / (d * v + m)
+    sliding speed v [m/s], ``m = mu q`` [Pa] and ``den = D v + m`` [Pa] (``D = K dt + C``
+    [N s/m^3]; equal to |e*| at the root of the force balance), the new deflection ``e =
+    e_t - v dt e* / den`` [m], the stress ``tau = m e* / den`` [Pa] and the frictional
+    power per area ``m v`` [W/m^2]: ``(e_x, e_y, tau_x, tau_y, power)``."""
+    f = 1.0 / den
     return etx - v * dt * esx * f, ety - v * dt * esy * f, m * esx * f, m * esy * f, m * v
 
 

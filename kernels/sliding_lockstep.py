@@ -273,8 +273,9 @@ def scatter_sliding(count, scratch, ex, ey, sl, j0, x, d, dt, sums):
     the state ``ex``, ``ey``, ``sl`` (n_y, n_x) of rows ``j0 + row`` (storage order;
     marked sliding) and set ``sums[row] = (F_x, F_y, sum x tau_y, power)`` per unit area
     of each row's bristles (added in the order gathered; rows without any are left as
-    they are), for cell centres ``x`` [m]. mu is ``(|e*| - D v) / q`` (the force balance
-    of the lockstep solve) except for the GENERAL bristles (mu of ``sliding_speed``)."""
+    they are), for cell centres ``x`` [m]. ``mu q`` is ``|e*| - D v`` and ``D v + mu q``
+    is ``|e*|`` (the force balance the lockstep solve meets: one division per bristle,
+    not two), except for the GENERAL bristles (mu of ``sliding_speed``)."""
     work, where, state = scratch
     u = 0
     while u < count:
@@ -282,11 +283,13 @@ def scatter_sliding(count, scratch, ex, ey, sl, j0, x, d, dt, sums):
         ex_j, ey_j, sl_j = ex[j0 + row], ey[j0 + row], sl[j0 + row]
         fx = fy = mz = power = 0.0
         while u < count and where[0, u] == row:
-            esx, esy, q, v = work[W_ESX, u], work[W_ESY, u], work[W_Q, u], work[W_V, u]
-            mu = work[W_MU, u] if state[u] == GENERAL else (work[W_E, u] - d * v) / q
+            esx, esy, e, v = work[W_ESX, u], work[W_ESY, u], work[W_E, u], work[W_V, u]
+            general = state[u] == GENERAL
+            m = work[W_MU, u] * work[W_Q, u] if general else e - d * v
             s = where[1, u]
             ex_j[s], ey_j[s], tx, ty, pw = sliding_update(work[W_ETX, u], work[W_ETY, u],
-                                                          esx, esy, v, mu * q, d, dt)
+                                                          esx, esy, v, m,
+                                                          d * v + m if general else e, dt)
             sl_j[s] = 1
             fx += tx
             fy += ty
