@@ -8,8 +8,9 @@ started beside them ("idle": whatever else the shared machine runs) and then bes
 spinning process (:func:`busy_process`), which stops by itself after a time limit and is
 stopped when the measurement ends. The figure is the solver's own ``run X s`` line.
 
-Cases: the issue's sweep (free rolling: a secant iteration per point, so the points run
-one after another) and the same sweep at slip ratio 0 (points in batches, in parallel).
+Cases: the issue's sweep (free rolling: a secant iteration per point) and the same sweep
+at slip ratio 0; since the schedule goes by estimated time
+(``treadsim.solvers.bristle.rigid_points``) both are too short to run on two threads.
 """
 
 from __future__ import annotations

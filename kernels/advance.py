@@ -263,7 +263,7 @@ most 16 rows), step by step: the block's sliding bristles of a step are solved i
 lockstep call, long enough that its fixed cost is spread (with the padding to 8 lanes
 of :func:`sliding_lockstep.solve_gathered`: 0.92x / 0.94x the time of one call per row
 and step, exponential law, one thread, 200 x 50 / 400 x 100, same process), and its
-state (17 bytes per cell) stays in the level-2 cache."""
+state and pressure (25 bytes per cell) stay in the level-2 cache."""
 
 
 @njit(cache=True, inline="always")

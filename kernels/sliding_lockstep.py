@@ -6,7 +6,8 @@ with ``mu = mu_k + (mu_s - mu_k) exp(-(v/v_c)^n)`` by the safeguarded Halley ite
 ``docs/physics.md``, "Contact law per bristle"). Solved one bristle at a time the
 iteration is a chain of branches around a libm ``exp`` call and does not vectorise.
 
-Here the row's sliding bristles are gathered into 1-D arrays and iterated together:
+Here the sliding bristles of a block of rows are gathered into 1-D arrays and iterated
+together:
 
 * one *pass* applies one iteration to every bristle still active, branch-free
   (:func:`halley_step` computes every candidate and selects), with the ``exp`` of

@@ -106,8 +106,8 @@ def test_ill_posed_bristles_are_marked_general():
 
 @pytest.mark.parametrize("n", [1.0, 2.0, 1.5])
 def test_marked_bristles_solve_as_alone_and_the_others_are_carried(n):
-    """solve_marked with every third bristle CONVERGED on entry (the padding and the
-    unmarked cells of the kernel's solves, |e*| = q = 1): the marked ones get bitwise the
+    """solve_marked with every third bristle CONVERGED on entry (as the kernel's padding,
+    |e*| = q = 1): the marked ones get bitwise the
     speeds they get solved alone, the others stay CONVERGED, and for n = 2 an ill-posed
     bristle among them is marked GENERAL all the same."""
     d = K * DT + 2.0e6

@@ -30,6 +30,7 @@ import pytest
 
 from treadsim import loads_scenario, solve
 from treadsim.result import Result
+from treadsim.solvers.bristle import rigid_points
 
 SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("*.toml"))
 
@@ -104,10 +105,14 @@ def test_a_list_sweep_is_cut_to_five_values_with_its_ends() -> None:
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
-def test_scenario_repeats_bitwise_in_process_and_across_threads(path: Path) -> None:
+def test_scenario_repeats_bitwise_in_process_and_across_threads(path: Path,
+                                                               monkeypatch) -> None:
     scenario = loads_scenario(reduced(path.read_text()), source=str(path))
     first = solve(scenario, threads=1, quiet=True)
     again = solve(scenario, threads=1, quiet=True)
+    # the reduced runs are far below the size at which a call takes two threads: let every
+    # call and batch that can run in parallel do so
+    monkeypatch.setattr(rigid_points, "PARALLEL_MIN_UPDATES", 0)
     two = solve(scenario, threads=2, quiet=True)
     assert arrays(first), "no arrays compared"
     assert_bitwise_equal(first, again, f"{path.name}: second run")

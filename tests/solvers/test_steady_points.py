@@ -208,19 +208,29 @@ def test_default_schedule_follows_size_and_threads():
     assert rigid_points.schedule(4, 20, big, threads=2) == "points"
     assert rigid_points.schedule(3, 20, big, threads=2) == "rows"
     assert rigid_points.schedule(1, 3, big, threads=2) == "serial"
-    # the exponential law's loop costs 10 coulomb updates per update, the general one 20
-    assert rigid_points.schedule(4, 20, big // 10, threads=2, loop="isotropic") == "points"
-    assert rigid_points.schedule(4, 20, big // 10 - 1, threads=2, loop="isotropic") == "serial"
-    assert rigid_points.schedule(4, 20, big // 20, threads=2, loop="general") == "points"
+    # an update that costs 10 coulomb updates (the exponential law's lockstep loop)
+    assert rigid_points.schedule(4, 20, big // 10, threads=2, cost=10.0) == "points"
+    assert rigid_points.schedule(4, 20, big // 10 - 1, threads=2, cost=10.0) == "serial"
+
+
+def test_cost_of_each_loop_and_law():
+    cost_of, table = rigid_points.cost_of, rigid_points.LOOP_COST
+    coulomb, exponential = np.array([L.F_COULOMB, 1.2]), np.array([L.F_EXPONENTIAL, 1.2])
+    assert cost_of("coulomb", coulomb) == table["coulomb"] == 1.0
+    assert cost_of("isotropic", coulomb) == table["isotropic"]      # coulomb with damping
+    assert cost_of("isotropic", exponential) == table["isotropic"]  # the lockstep solve
+    assert cost_of("general", coulomb) == table["general"]
+    assert cost_of("general", exponential) == rigid_points.SCALAR_SOLVE_COST
+    assert cost_of("isotropic", np.array([L.F_TABLE, 0.0])) == rigid_points.SCALAR_SOLVE_COST
 
 
 def test_batch_cap_is_the_smaller_of_work_and_scratch():
     # 200 x 20 bristles, 201 steps: 480e6 / (20 * 200 * 201) = 597 coulomb points of work,
-    # 64 MiB / (201 * 20 * 48 B) = 347.8 points of row_out: 347; the exponential law's
-    # loop (10x the cost): 59.7 -> 59; one point at least
-    assert rigid_points.batch_cap(20, 200, "coulomb") == 347
-    assert rigid_points.batch_cap(20, 200, "isotropic") == 59
-    assert rigid_points.batch_cap(2000, 2000, "general") == 1
+    # 64 MiB / (201 * 20 * 48 B) = 347.8 points of row_out: 347; at 10x the cost of an
+    # update: 59.7 -> 59; one point at least
+    assert rigid_points.batch_cap(20, 200, 1.0) == 347
+    assert rigid_points.batch_cap(20, 200, 10.0) == 59
+    assert rigid_points.batch_cap(2000, 2000, 20.0) == 1
 
 
 @pytest.mark.parametrize("n_rows", [1, 3, 4, 5, 20, 21])

@@ -29,20 +29,41 @@ from treadsim_kernels import layout as L
 from treadsim_kernels.advance_points import KERNELS, row_loop
 
 __all__ = ["PARALLEL_MIN_UPDATES", "BATCH_UPDATES", "LOOP_COST", "PointRun", "batch_cap",
-           "batch_pays",
+           "batch_pays", "cost_of",
            "schedule", "run_rows", "run_points", "loop_of"]
 
 FloatArray = NDArray[np.float64]
 
 LOOP_COST = {"coulomb": 1.0, "isotropic": 10.0, "general": 20.0}
 """Time of a bristle update on each row loop (:data:`treadsim_kernels.advance_points.
-ROW_LOOPS`) relative to the coulomb loop's, for scheduling: one thread, 2026-12-24, same
-run, 200 x 50: coulomb 902 M/s, the exponential law on the isotropic loop 112 M/s, the
-general loop 48 M/s (coulomb, K_x != K_y) and 12 M/s (exponential law)."""
+ROW_LOOPS`) relative to the coulomb loop's, for scheduling, with a speed-independent
+law (coulomb, static-kinetic) or the exponential law on the isotropic loop (its lockstep
+solve); other laws use :data:`SCALAR_SOLVE_COST` (:func:`cost_of`). Measured on one
+thread, 2026-12-24, same run, 200 x 50: coulomb 902 M/s, the exponential law on the
+isotropic loop 112 M/s, the general loop 48 M/s (coulomb, K_x != K_y)."""
+
+SCALAR_SOLVE_COST = 75.0
+"""The cost of an update whose sliding bristles are solved one by one by
+``contact.sliding_speed`` with a speed-dependent law: the exponential law on the general
+loop, 12 M/s in the run of :data:`LOOP_COST`; taken for the other speed-dependent laws
+too (not measured separately)."""
+
+
+def cost_of(loop: str, friction: FloatArray) -> float:
+    """Cost of a bristle update (coulomb loop = 1) on row loop ``loop`` with the packed
+    law ``friction``: :data:`LOOP_COST`, or :data:`SCALAR_SOLVE_COST` for a
+    speed-dependent law off the lockstep solve."""
+    law = int(friction[0])
+    if loop == "coulomb" or law in (L.F_COULOMB, L.F_STATIC_KINETIC):
+        return LOOP_COST[loop]
+    if loop == "isotropic" and law == L.F_EXPONENTIAL:
+        return LOOP_COST[loop]
+    return SCALAR_SOLVE_COST
+
 
 PARALLEL_MIN_UPDATES = 240_000_000
 """A kernel call of fewer coulomb-equivalent bristle updates (updates x
-:data:`LOOP_COST`), about 0.2 s on one thread, runs on the calling thread: beside a
+:func:`cost_of`), about 0.2 s on one thread, runs on the calling thread: beside a
 process that keeps a core busy, every call on two threads waits 5-35 ms for the thread
 that shares that core to be scheduled (a tiny parallel call took 8 ms there against
 0.01 ms idle), which a shorter call does not win back (issue 14)."""
@@ -57,21 +78,22 @@ BATCH_ROW_OUT_BYTES = 64 * 2**20
 """A batch's scratch ``row_out`` (48 B per row and step) stays below this."""
 
 
-def batch_cap(n_y: int, n_x: int, loop: str) -> int:
-    """Points per batch (at least 1) of points of n_y x n_x bristles on row loop ``loop``
-    whose first pass and check step take n_x + 1 steps: :data:`BATCH_UPDATES` and
-    :data:`BATCH_ROW_OUT_BYTES`."""
+def batch_cap(n_y: int, n_x: int, cost: float) -> int:
+    """Points per batch (at least 1) of points of n_y x n_x bristles at ``cost`` per
+    update (:func:`cost_of`) whose first pass and check step take n_x + 1 steps:
+    :data:`BATCH_UPDATES` and :data:`BATCH_ROW_OUT_BYTES`."""
     steps = n_x + 1
-    by_work = BATCH_UPDATES / (n_y * n_x * steps * LOOP_COST[loop])
+    by_work = BATCH_UPDATES / (n_y * n_x * steps * cost)
     by_memory = BATCH_ROW_OUT_BYTES / (steps * n_y * L.N_OUT * 8)
     return max(1, int(min(by_work, by_memory)))
 
 
-def batch_pays(n_points: int, n_y: int, n_x: int, loop: str) -> bool:
+def batch_pays(n_points: int, n_y: int, n_x: int, cost: float) -> bool:
     """True when a batch of ``n_points`` points (first pass and check step, n_x + 1
-    steps) is long enough to run on more threads (:data:`PARALLEL_MIN_UPDATES`): below
-    that the points are solved one after the other as on one thread."""
-    return n_points * n_y * n_x * (n_x + 1) * LOOP_COST[loop] >= PARALLEL_MIN_UPDATES
+    steps) at ``cost`` per update is long enough to run on more threads
+    (:data:`PARALLEL_MIN_UPDATES`): below that the points are solved one after the other
+    as on one thread."""
+    return n_points * n_y * n_x * (n_x + 1) * cost >= PARALLEL_MIN_UPDATES
 
 
 def loop_of(params: FloatArray, friction: FloatArray) -> str:
@@ -80,12 +102,12 @@ def loop_of(params: FloatArray, friction: FloatArray) -> str:
 
 
 def schedule(n_points: int, n_rows: int, updates: int, threads: int | None = None,
-             loop: str = "coulomb") -> str:
+             cost: float = 1.0) -> str:
     """``points``, ``rows`` or ``serial`` for a call of ``n_points`` points of ``n_rows``
-    rows and ``updates`` bristle updates in all on row loop ``loop``, on ``threads``
-    threads (default: Numba's current count)."""
+    rows and ``updates`` bristle updates in all at ``cost`` per update (:func:`cost_of`),
+    on ``threads`` threads (default: Numba's current count)."""
     threads = numba.get_num_threads() if threads is None else threads
-    if threads < 2 or updates * LOOP_COST[loop] < PARALLEL_MIN_UPDATES:
+    if threads < 2 or updates * cost < PARALLEL_MIN_UPDATES:
         return "serial"
     if n_points >= 2 * threads:
         return "points"
@@ -100,7 +122,7 @@ def run_rows(ex: FloatArray, ey: FloatArray, sliding: NDArray[np.uint8], phase: 
     the rows in parallel or serially as :func:`schedule` chooses."""
     n_y, n_x = ex.shape
     loop = loop_of(params, friction)
-    how = schedule(1, n_y, n_y * n_x * drive.shape[0], loop=loop)
+    how = schedule(1, n_y, n_y * n_x * drive.shape[0], cost=cost_of(loop, friction))
     _call(KERNELS[loop], how,
           (ex[None], ey[None], sliding[None], np.array([phase], dtype=np.int64), x[None],
            y[None], qz[None], entry[None], entry_frac[None], params[None], friction,
@@ -188,7 +210,7 @@ def run_points(grids: list, qz: list[FloatArray], params: list[FloatArray],
     row_out = np.empty((n_p, n_steps, n_y, L.N_OUT))
     out = np.empty((n_p, n_steps, L.N_OUT))
     loop = loop_of(params[0], friction)
-    how = schedule(n_p, n_y, n_p * n_y * n_x * n_steps, loop=loop)
+    how = schedule(n_p, n_y, n_p * n_y * n_x * n_steps, cost=cost_of(loop, friction))
     _call(KERNELS[loop], how, args,
           _items(n_p, n_y, per_row=how == "rows"), row_out, out)
     return [PointRun(out[p], ex[p], ey[p], sliding[p], (phases[p] + n_steps) % n_x,

@@ -142,12 +142,12 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
     def setup_of(fz: float) -> KernelSetup:
         return _steady_setup(scenario, fz, grids)
 
-    can_batch = batchable(scenario, pts, heat is not None, setup_of)
-    batch = (PointBatch(scenario, test, pts, setup_of)
-             if can_batch and not pts.free_rolling else None)
-    free = (FreeBatch(scenario, test, pts, setup_of)
-            if can_batch and pts.free_rolling else None)
     try:
+        can_batch = batchable(scenario, pts, heat is not None, setup_of)   # builds a grid
+        batch = (PointBatch(scenario, test, pts, setup_of)
+                 if can_batch and not pts.free_rolling else None)
+        free = (FreeBatch(scenario, test, pts, setup_of)
+                if can_batch and pts.free_rolling else None)
         while done < n:
             interrupts.check()              # a signal swallowed elsewhere still stops
             if free is not None:

@@ -39,7 +39,7 @@ from ...scenario_schema import Scenario, SteadyTest
 from ...slip_field import SlipCoefficients, rolling_speed, slip_coefficients
 from . import rigid_points
 from .binding import BristleState, KernelSetup, drive_steps
-from .rigid_points import PointRun, batch_cap, loop_of, run_points
+from .rigid_points import PointRun, batch_cap, cost_of, loop_of, run_points
 
 FloatArray = NDArray[np.float64]
 
@@ -61,20 +61,21 @@ def batchable(scenario: Scenario, pts: TestPoints, heated: bool, setup_of) -> bo
             or numba.get_num_threads() < 2):
         return False
     n_y, n_x = scenario.grid.ny, scenario.grid.nx
-    loop = _loop(pts, setup_of)
-    cap = batch_cap(n_y, n_x, loop)
-    return cap >= 2 and rigid_points.batch_pays(min(cap, pts.n_points), n_y, n_x, loop)
+    cost = _cost(pts, setup_of)
+    cap = batch_cap(n_y, n_x, cost)
+    return cap >= 2 and rigid_points.batch_pays(min(cap, pts.n_points), n_y, n_x, cost)
 
 
-def _loop(pts: TestPoints, setup_of) -> str:
-    """The row loop of the test's points (its first point's)."""
+def _cost(pts: TestPoints, setup_of) -> float:
+    """Cost of a bristle update of the test's points (its first point's row loop and law,
+    :func:`.rigid_points.cost_of`)."""
     setup = setup_of(float(pts.load[0]))
-    return loop_of(setup.params, setup.friction)
+    return cost_of(loop_of(setup.params, setup.friction), setup.friction)
 
 
 def _cap(scenario: Scenario, pts: TestPoints, setup_of) -> int:
-    """Points per batch of the test's grid and row loop."""
-    return batch_cap(scenario.grid.ny, scenario.grid.nx, _loop(pts, setup_of))
+    """Points per batch of the test's grid, row loop and law."""
+    return batch_cap(scenario.grid.ny, scenario.grid.nx, _cost(pts, setup_of))
 
 
 def adopt(state: BristleState, run: PointRun) -> None:
