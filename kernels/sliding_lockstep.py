@@ -169,8 +169,8 @@ def solve_marked(count, marked, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, v_c, 
 @njit(cache=True, inline="always", error_model="numpy")
 def _passes(count, marked, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, n):
     """Lockstep passes of :func:`solve_marked` over all ``count`` bristles while at least
-    1/LOCKSTEP_SHARE of the ``marked`` ones is active (at most MAX_ITER). Returns the
-    number of passes made."""
+    1/LOCKSTEP_SHARE of the ``marked`` ones, and at least one, is active (at most
+    MAX_ITER). Returns the number of passes made."""
     done_passes = 0
     for _ in range(MAX_ITER):
         active = 0
@@ -189,7 +189,7 @@ def _passes(count, marked, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, n)
             state[t] = ACTIVE if still else (CONVERGED if go else st)
             active += 1 if still else 0
         done_passes += 1
-        if active * LOCKSTEP_SHARE < marked:
+        if active == 0 or active * LOCKSTEP_SHARE < marked:
             break
     return done_passes
 
