@@ -48,7 +48,7 @@ from .binding import (
     thermal_steps,
 )
 from .fields import FieldStore
-from .steady_batch import FreeBatch, PointBatch, adopt, adopt_state, batchable
+from .steady_batch import FreeBatch, PointBatch, adopt, adopt_state, batch_size
 from .tread_heat import abrasion, test_heat, with_programme
 
 __all__ = ["MAX_ALTERNATIONS", "FX_TOLERANCE", "MAX_FREE_ITER", "PointOut", "solve_steady",
@@ -143,11 +143,11 @@ def solve_steady(scenario: Scenario, test: SteadyTest, progress: Progress | None
         return _steady_setup(scenario, fz, grids)
 
     try:
-        can_batch = batchable(scenario, pts, heat is not None, setup_of)   # builds a grid
-        batch = (PointBatch(scenario, test, pts, setup_of)
-                 if can_batch and not pts.free_rolling else None)
-        free = (FreeBatch(scenario, test, pts, setup_of)
-                if can_batch and pts.free_rolling else None)
+        cap = batch_size(scenario, pts, heat is not None, setup_of)   # builds a grid
+        batch = (PointBatch(scenario, test, pts, setup_of, cap)
+                 if cap and not pts.free_rolling else None)
+        free = (FreeBatch(scenario, test, pts, setup_of, cap)
+                if cap and pts.free_rolling else None)
         while done < n:
             interrupts.check()              # a signal swallowed elsewhere still stops
             if free is not None:

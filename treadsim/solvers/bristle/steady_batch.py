@@ -46,36 +46,26 @@ FloatArray = NDArray[np.float64]
 if TYPE_CHECKING:
     from .steady import FreeRolling, PointOut
 
-__all__ = ["PointBatch", "BatchPoint", "FreeBatch", "FreePoint", "batchable", "adopt",
+__all__ = ["PointBatch", "BatchPoint", "FreeBatch", "FreePoint", "batch_size", "adopt",
            "adopt_state"]
 
 
-def batchable(scenario: Scenario, pts: TestPoints, heated: bool, setup_of) -> bool:
-    """True when the points of a steady test can run in batches: a rigid carcass, no
-    flash heating, more than one thread, two points fitting into one batch
-    (:func:`.rigid_points.batch_cap`; ``setup_of(fz)`` the packed inputs at load fz [N])
-    and a full batch long enough to pay for its threads
+def batch_size(scenario: Scenario, pts: TestPoints, heated: bool, setup_of) -> int:
+    """Points per batch of a steady test, 0 when its points do not run in batches. They
+    do with a rigid carcass, no flash heating, more than one thread, two points fitting
+    into one batch (:func:`.rigid_points.batch_cap`; ``setup_of(fz)`` the packed inputs
+    at load fz [N]) and a full batch long enough to pay for its threads
     (:func:`.rigid_points.batch_pays`); :class:`PointBatch` for given slip ratios,
     :class:`FreeBatch` for free rolling."""
     if (scenario.carcass.model == "elastic" or heated or pts.n_points < 2
             or numba.get_num_threads() < 2):
-        return False
+        return 0
     n_y, n_x = scenario.grid.ny, scenario.grid.nx
-    cost = _cost(pts, setup_of)
+    setup = setup_of(float(pts.load[0]))      # the row loop and law of every point
+    cost = cost_of(loop_of(setup.params, setup.friction), setup.friction)
     cap = batch_cap(n_y, n_x, cost)
-    return cap >= 2 and rigid_points.batch_pays(min(cap, pts.n_points), n_y, n_x, cost)
-
-
-def _cost(pts: TestPoints, setup_of) -> float:
-    """Cost of a bristle update of the test's points (its first point's row loop and law,
-    :func:`.rigid_points.cost_of`)."""
-    setup = setup_of(float(pts.load[0]))
-    return cost_of(loop_of(setup.params, setup.friction), setup.friction)
-
-
-def _cap(scenario: Scenario, pts: TestPoints, setup_of) -> int:
-    """Points per batch of the test's grid, row loop and law."""
-    return batch_cap(scenario.grid.ny, scenario.grid.nx, _cost(pts, setup_of))
+    pays = rigid_points.batch_pays(min(cap, pts.n_points), n_y, n_x, cost)
+    return cap if cap >= 2 and pays else 0
 
 
 def adopt(state: BristleState, run: PointRun) -> None:
@@ -108,9 +98,9 @@ class PointBatch:
     the packed inputs of a point at load fz [N] (the driver's, with its grid cache)."""
 
     def __init__(self, scenario: Scenario, test: SteadyTest, pts: TestPoints,
-                 setup_of) -> None:
+                 setup_of, cap: int) -> None:
         self.scenario, self.test, self.pts, self.setup_of = scenario, test, pts, setup_of
-        self.cap = _cap(scenario, pts, setup_of)
+        self.cap = cap      # points per batch (batch_size)
         self.pause = 0      # points the serial driver takes before the next batch
         self.backoff = 1    # the pause after the next rejected point
         self.last_whole = False
@@ -187,9 +177,9 @@ class FreeBatch:
     ``setup_of(fz)`` as for :class:`PointBatch`."""
 
     def __init__(self, scenario: Scenario, test: SteadyTest, pts: TestPoints,
-                 setup_of) -> None:
+                 setup_of, cap: int) -> None:
         self.scenario, self.test, self.pts, self.setup_of = scenario, test, pts, setup_of
-        self.cap = _cap(scenario, pts, setup_of)
+        self.cap = cap      # points per batch (batch_size)
 
     def run(self, first: int) -> list[FreePoint]:
         """Solve points ``first, first + 1, ...`` (at most :attr:`cap`) together; the
