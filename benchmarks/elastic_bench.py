@@ -51,7 +51,7 @@ def _elastic_call(p: Problem, state, carcass: np.ndarray) -> np.ndarray:
     out, eout = np.empty((n, L.N_OUT)), np.empty((n, L.N_EOUT))
     tk.advance_elastic(ex, ey, sliding, 0, p.x, p.y, p.qz, p.entry, p.entry_frac,
                        np.full(p.ny, A), p.params, p.friction, carcass, cstate,
-                       np.zeros((3, cstate.size)), p.drive, np.zeros((p.ny, p.nx, 2)),
+                       tk.new_predictor(p.nx), p.drive, np.zeros((p.ny, p.nx, 2)),
                        np.zeros((p.ny, p.nx)), out, eout)
     return eout
 

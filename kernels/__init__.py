@@ -17,7 +17,8 @@ use_source_keyed_cache()   # before any kernel module is imported (see _cache)
 
 from ._warm import ensure_compiled  # noqa: E402
 from .advance import advance_rigid  # noqa: E402
-from .elastic import advance_elastic  # noqa: E402
+from .elastic import advance_elastic, new_predictor  # noqa: E402
 from .numpy_twin import advance_rigid_numpy  # noqa: E402
 
-__all__ = ["advance_rigid", "advance_elastic", "advance_rigid_numpy", "ensure_compiled"]
+__all__ = ["advance_rigid", "advance_elastic", "advance_rigid_numpy", "ensure_compiled",
+           "new_predictor"]

@@ -122,7 +122,7 @@ def _record_time(kind: str, seconds: float) -> None:
 def compile_here(kinds: tuple[str, ...]) -> None:
     """One call of each kernel of ``kinds`` on a 1 x 2 grid (compiles or loads it), then
     the marker of each kind."""
-    from . import advance_elastic, advance_rigid
+    from . import advance_elastic, advance_rigid, new_predictor
     x, y, qz = np.array([-0.5, 0.5]), np.zeros(1), np.ones((1, 2))
     entry, entry_frac = np.array([1], dtype=np.int64), np.array([0.5])
     params = np.zeros(L.N_PARAMS)
@@ -150,7 +150,7 @@ def compile_here(kinds: tuple[str, ...]) -> None:
             carcass = np.zeros(L.N_CARCASS)
             carcass[[L.C_KY, L.C_TENSION, L.C_FOUNDATION, L.C_TOL, L.C_MAX_ITER]] = 1.0
             advance_elastic(*state(), 0, x, y, qz, entry, entry_frac, np.ones(1), params,
-                            friction, carcass, np.zeros(L.S_W + 2), np.zeros((3, L.S_W + 2)),
+                            friction, carcass, np.zeros(L.S_W + 2), new_predictor(2),
                             drive,
                             np.zeros((1, 2, 2)), np.zeros((1, 2)), np.empty((1, L.N_OUT)),
                             np.empty((1, L.N_EOUT)))

@@ -28,12 +28,16 @@ buffer that becomes the state when the step is committed (no copy per step).
   friction        (>= 2,)          packed friction law
   carcass         (N_CARCASS,)     carcass modes, tolerance and iteration limit
   cstate          (3 + n_x,)       [u, v, psi, w_0 ..], updated in place
-  predictor       (3, 3 + n_x)     carcass predictor, updated in place: rows PRED_BEST and
-                                   PRED_BEFORE (the Newton-corrected carcass of the last
-                                   step and of the one before), row PRED_INFO [steps taken
-                                   (0: none), iterations of the last step, 0 ..]; zeros
-                                   start afresh (the first step predicts cstate). Passing
-                                   it on makes a call split in two bitwise one call.
+  predictor       (N_PRED, 3 + n_x) carcass predictor and tangent, updated in place
+                                   (:func:`new_predictor`): rows PRED_BEST and PRED_BEFORE
+                                   (the Newton-corrected carcass of the last step and of
+                                   the one before), row PRED_INFO [steps taken (0: none),
+                                   iterations of the last step, steps since the tangent
+                                   was evaluated, 0 ..], rows PRED_H the tangent H of the
+                                   rigid modes, rows PRED_COLS the string's column
+                                   tangents; zeros start afresh (the first step predicts
+                                   cstate). Passing it on makes a call split in two
+                                   bitwise one call.
   drive           (n_steps, N_DRIVE)
   cell_g          (n_y, n_x, 2)    scratch: [G_xy dA, G_yy dA] per cell [N/m]
   cell_qy         (n_y, n_x)       scratch: tau_y dA per cell [N]
@@ -50,9 +54,12 @@ import numpy as np
 from numba import get_num_threads, njit, prange, set_num_threads
 
 from .carcass_newton import (
+    GXY_COL,
+    K_COL,
     N_COLS,
     N_H,
     N_SUMS,
+    P_COL,
     R_DAMP,
     R_FX,
     R_FY,
@@ -122,8 +129,21 @@ from .row_pieces import (
     sliding_coefficient,
 )
 
-PRED_BEST, PRED_BEFORE, PRED_INFO = 0, 1, 2
-"""Rows of ``predictor``; row PRED_INFO holds [steps taken, iterations of the last step]."""
+TANGENT_REFRESH_STEPS = 8
+"""A step accepted at its predictor keeps the tangent of an earlier evaluation (a chord
+step, ``docs/physics.md``) for at most this many steps in a row."""
+
+PRED_BEST, PRED_BEFORE, PRED_INFO, PRED_H, PRED_COLS, N_PRED = 0, 1, 2, 3, 5, 8
+"""Rows of ``predictor``: PRED_INFO holds [steps taken, iterations of the last step,
+steps since the tangent was evaluated]; PRED_H and PRED_H + 1 the packed H of the rigid
+modes (three entries each, ``carcass_newton.H_UU`` ..); PRED_COLS + m the string's
+column tangents (``carcass_newton.GXY_COL``, ``K_COL``, ``P_COL``) over the n_x columns."""
+
+
+def new_predictor(n_x):
+    """A predictor (:data:`N_PRED`, 3 + n_x) for a grid of n_x columns: zeros, no steps."""
+    return np.zeros((N_PRED, S_W + n_x))
+
 
 PARALLEL_MIN_CELLS = 20000
 """Grids with fewer bristles evaluate their rows on one thread (:func:`advance_elastic`
@@ -166,6 +186,9 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     measured interleaved; where LLVM loses the time in the plain loop is not pinned down),
     and setting the thread count inside the compiled code would keep Numba from caching
     it. Rows are summed in row order, so the thread count does not change the bits."""
+    if predictor.shape != (N_PRED, S_W + ex.shape[1]):
+        raise ValueError(f"predictor has shape {predictor.shape}, expected "
+                         f"{(N_PRED, S_W + ex.shape[1])} (new_predictor)")
     threads = get_num_threads()
     if ex.shape[0] * ex.shape[1] < PARALLEL_MIN_CELLS:
         set_num_threads(1)
@@ -208,6 +231,9 @@ def _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_ha
     nxt_x, nxt_y, nxt_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
     swapped = False
     prev_iters = int(predictor[PRED_INFO, 1]) if history else 1
+    tangent_age = int(predictor[PRED_INFO, 2]) if history else 0   # steps since H was new
+    if history:                     # the tangent a chord step of the next step may keep
+        _load_tangent(predictor, hrr, cols)
     for n in range(drive.shape[0]):
         k0 = (phase + n + 1) % n_x
         g = 1.0 if n > 0 or history else 0.0
@@ -216,11 +242,15 @@ def _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_ha
         args = (cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
                 row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
                 use_w, cell_g, cell_qy, sums, tot, hrr, cols, ddy_col, carcass)
-        # a predictor that rarely converges at once needs the Newton sums alone
-        iters = _newton(c, c_next, c_try, c_old, fast and prev_iters >= 2, tol, max_iter,
-                        args, tot, hrr, lin, x, y, cell_g, cell_qy, cols, carcass, ratio,
-                        params[P_DX], drive[n, D_DT], use_w)
+        # a predictor that rarely converges at once needs the Newton sums alone; one
+        # accepted at once keeps the tangent it was proposed with (refreshed now and then)
+        fresh = (n == 0 and not history) or prev_iters >= 2 \
+            or tangent_age >= TANGENT_REFRESH_STEPS
+        iters = _newton(c, c_next, c_try, c_old, fast and prev_iters >= 2, fresh, tol,
+                        max_iter, args, tot, hrr, lin, x, y, cell_g, cell_qy, cols, carcass,
+                        ratio, params[P_DX], drive[n, D_DT], use_w)
         prev_iters = iters
+        tangent_age = 0 if fresh or iters >= 3 else tangent_age + 1
         # commit: the bristles evaluated at c become the state
         cur_x, nxt_x = nxt_x, cur_x
         cur_y, nxt_y = nxt_y, cur_y
@@ -235,6 +265,8 @@ def _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_ha
     _copy(c_best_before, predictor[PRED_BEFORE])
     predictor[PRED_INFO, 0] += drive.shape[0]
     predictor[PRED_INFO, 1] = prev_iters
+    predictor[PRED_INFO, 2] = tangent_age
+    _store_tangent(hrr, cols, predictor)
     if swapped:         # the state is in the scratch buffers: into the caller's arrays
         for j in range(n_y):
             _copy(cur_x[j], ex[j])
@@ -243,13 +275,14 @@ def _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_ha
 
 
 @njit(cache=True)
-def _newton(c, c_next, c_try, c_old, lean, tol, max_iter, args, tot, hrr, lin, x, y, cell_g,
-            cell_qy, cols, carcass, ratio, dxc, dt, use_w):
+def _newton(c, c_next, c_try, c_old, lean, fresh, tol, max_iter, args, tot, hrr, lin, x, y,
+            cell_g, cell_qy, cols, carcass, ratio, dxc, dt, use_w):
     """Damped Newton from the predictor c (``docs/physics.md``); c becomes the accepted
     iterate, evaluated in full (its bristles in the ``nxt`` buffers of ``args``), c_next
-    its proposal. The first trial is evaluated without the tangent (a chord step with the
-    predictor's). Returns the iterations used (max_iter + 1: not converged)."""
-    r = _evaluate(lean, True, c, *args)
+    its proposal. The predictor is evaluated with the tangent when ``fresh`` (else the
+    last one is kept), the first trial without it (a chord step with the predictor's).
+    Returns the iterations used (max_iter + 1: not converged)."""
+    r = _evaluate(lean, fresh, c, *args)
     propose(c, c_old, c_next, tot, hrr, lin, x, y, cell_g, cell_qy, cols, carcass, ratio, dxc, dt,
             use_w)
     lam = 1.0
@@ -275,6 +308,26 @@ def _newton(c, c_next, c_try, c_old, lean, tol, max_iter, args, tot, hrr, lin, x
     if not committable:
         _evaluate(False, False, c, *args)
     return max_iter + 1
+
+
+@njit(cache=True)
+def _load_tangent(predictor, hrr, cols):
+    """The tangent kept in ``predictor`` (rows PRED_H, PRED_COLS) into hrr and cols."""
+    for m in range(N_H):
+        hrr[m] = predictor[PRED_H + m // 3, m % 3]
+    for m, col in enumerate((GXY_COL, K_COL, P_COL)):
+        for i in range(cols.shape[0]):
+            cols[i, col] = predictor[PRED_COLS + m, i]
+
+
+@njit(cache=True)
+def _store_tangent(hrr, cols, predictor):
+    """hrr and the column tangents of cols into ``predictor`` (:func:`_load_tangent`)."""
+    for m in range(N_H):
+        predictor[PRED_H + m // 3, m % 3] = hrr[m]
+    for m, col in enumerate((GXY_COL, K_COL, P_COL)):
+        for i in range(cols.shape[0]):
+            predictor[PRED_COLS + m, i] = cols[i, col]
 
 
 @njit(cache=True)

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from .elastic import PRED_COLS, PRED_H, TANGENT_REFRESH_STEPS
 from .layout import (
     C_DPSI,
     C_DX,
@@ -119,9 +120,10 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
                           row_half_length, params, friction, carcass, cstate, predictor, drive,
                           cell_g, cell_qy, out, eout):
     """Twin of the elastic kernel, same arguments; the scratch arrays ``cell_g`` and
-    ``cell_qy`` are unused. ``predictor`` (3, 3 + n_x) as the kernel's: rows 0 and 1 the
-    corrected carcass of the last step and of the one before, row 2 [steps taken,
-    iterations of the last step]; zeros start afresh."""
+    ``cell_qy`` are unused. ``predictor`` (N_PRED, 3 + n_x) as the kernel's
+    (``elastic.new_predictor``): rows 0 and 1 the corrected carcass of the last step and
+    of the one before, row 2 [steps taken, iterations of the last step, steps since the
+    tangent was evaluated], then the tangent kept for chord steps; zeros start afresh."""
     n_y, n_x = ex.shape
     kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
     dxc, da = params[P_DX], params[P_DA]
@@ -149,6 +151,9 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
     c_best = predictor[0].copy() if history else cstate.copy()
     c_best_before = predictor[1].copy() if history else cstate.copy()
     iters = int(predictor[2, 1]) if history else 1
+    # the last evaluation with the tangent (H and the string's column tangents), steps since
+    tangent_ev, tangent_age = (_load_tangent(predictor), int(predictor[2, 2])) if history \
+        else (None, 0)
     for n in range(drive.shape[0]):
         c_x, c_y, spin, dt = drive[n, D_CX], drive[n, D_CY], drive[n, D_SPIN], drive[n, D_DT]
         q = qz * drive[n, D_QSCALE]
@@ -228,8 +233,10 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
 
         g = 1.0 if n > 0 or history else 0.0      # predictor, as the kernel
         c = c_best + g * (c_best - c_best_before)
+        fresh = (n == 0 and not history) or iters >= 2 or tangent_age >= TANGENT_REFRESH_STEPS
         ev = evaluate(c)
-        tangent_ev = ev                # the first trial keeps the predictor's tangent
+        if fresh:                      # else the tangent of an earlier evaluation (chord)
+            tangent_ev = ev            # the first trial keeps the predictor's tangent
         c_next = propose(c, ev, tangent_ev)
         lam, iters, last = 1.0, max_iter + 1, ev
         for it in range(max_iter):
@@ -247,6 +254,7 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
                 lam = min(1.0, 2.0 * lam)
             else:
                 lam *= 0.5
+        tangent_age = 0 if fresh or iters >= 3 else tangent_age + 1
         if last is not ev:
             ev = evaluate(c)
         enx, eny, tx, ty = ev["enx"], ev["eny"], ev["tx"], ev["ty"]
@@ -275,6 +283,30 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
     predictor[0], predictor[1] = c_best, c_best_before
     predictor[2, 0] += drive.shape[0]
     predictor[2, 1] = iters
+    predictor[2, 2] = tangent_age
+    _store_tangent(tangent_ev, predictor)
+
+
+_H_KEYS = ("uu", "uv", "up", "vv", "vp", "pp")
+"""H of the rigid modes in the kernel's packed order (``carcass_newton.H_UU`` ..)."""
+_COL_KEYS = ("gxy_col", "k_col", "p_col")
+
+
+def _load_tangent(predictor):
+    """The tangent the kernel keeps in rows PRED_H, PRED_COLS of ``predictor``."""
+    n_x = predictor.shape[1] - S_W
+    hrr = {key: predictor[PRED_H + m // 3, m % 3] for m, key in enumerate(_H_KEYS)}
+    tangent = {key: predictor[PRED_COLS + m, :n_x].copy() for m, key in enumerate(_COL_KEYS)}
+    return dict(hrr=hrr, **tangent)
+
+
+def _store_tangent(tangent_ev, predictor):
+    """``tangent_ev``'s H and column tangents into ``predictor`` (:func:`_load_tangent`)."""
+    n_x = predictor.shape[1] - S_W
+    for m, key in enumerate(_H_KEYS):
+        predictor[PRED_H + m // 3, m % 3] = tangent_ev["hrr"][key]
+    for m, key in enumerate(_COL_KEYS):
+        predictor[PRED_COLS + m, :n_x] = tangent_ev[key]
 
 
 def newton_proposal(c, c_old, ev, tangent_ev, carcass, ratio, dxc, dt, use_w):

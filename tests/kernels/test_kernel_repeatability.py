@@ -66,7 +66,7 @@ def _elastic_args(law: str, nx: int, ny: int, carcass_values: dict[int, float],
     n = p.drive.shape[0]
     return [ex, ey, sliding, 0, p.x, p.y, p.qz, p.entry, p.entry_frac, np.full(p.ny, A),
             p.params, p.friction, carcass, np.zeros(L.S_W + p.nx),
-            np.zeros((3, L.S_W + p.nx)), p.drive,
+            tk.new_predictor(p.nx), p.drive,
             np.zeros((p.ny, p.nx, 2)), np.zeros((p.ny, p.nx)), np.zeros((n, L.N_OUT)),
             np.zeros((n, L.N_EOUT))]
 

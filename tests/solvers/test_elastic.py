@@ -7,6 +7,7 @@ of a shift, stretched string) are the ``elastic:`` cases of ``treadsim validate`
 
 import numpy as np
 import pytest
+from treadsim_kernels import new_predictor
 
 import treadsim
 from treadsim.validate import scenario_text
@@ -114,7 +115,7 @@ def test_elastic_kernel_equals_numpy_twin(modes, law, ellipse, anisotropic):
         n_steps = inp["drive"].shape[0]
         out, eout = np.empty((n_steps, L.N_OUT)), np.empty((n_steps, L.N_EOUT))
         fn(ex, ey, sliding, 3, inp["x"], y, inp["qz"], inp["entry"], inp["entry_frac"],
-           a_rows, inp["params"], inp["friction"], car, cstate, np.zeros((3, cstate.size)),
+           a_rows, inp["params"], inp["friction"], car, cstate, new_predictor(n_x),
            inp["drive"],
            np.zeros((n_y, n_x, 2)), np.zeros((n_y, n_x)), out, eout)
         return out, eout, ex, cstate
@@ -213,7 +214,7 @@ def test_elastic_thread_count_gives_bitwise_identical_results(law):
         out, eout = np.empty((60, L.N_OUT)), np.empty((60, L.N_EOUT))
         advance_elastic(ex, ey, sliding, 0, x, y, qz, np.full(n_y, n_x - 1),
                         np.full(n_y, 0.5), np.full(n_y, a), params, friction, car, cstate,
-                        np.zeros((3, cstate.size)), drive, np.zeros((n_y, n_x, 2)), np.zeros((n_y, n_x)), out, eout)
+                        new_predictor(n_x), drive, np.zeros((n_y, n_x, 2)), np.zeros((n_y, n_x)), out, eout)
         results.append(np.concatenate([out.ravel(), eout.ravel(), ex.ravel(), cstate]))
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     assert np.all(np.isfinite(results[0])) and np.max(results[0][:60 * L.N_OUT]) > 0
@@ -243,7 +244,7 @@ def test_elastic_kernel_odd_step_count_returns_the_state(steps):
         out, eout = np.empty((steps, L.N_OUT)), np.empty((steps, L.N_EOUT))
         fn(ex, ey, sliding, 3, inp["x"], inp["y"], inp["qz"], inp["entry"], inp["entry_frac"],
            np.full(n_y, 3.7e-3), inp["params"], inp["friction"], car, cstate,
-           np.zeros((3, cstate.size)), inp["drive"][:steps].copy(), np.zeros((n_y, n_x, 2)), np.zeros((n_y, n_x)), out,
+           new_predictor(n_x), inp["drive"][:steps].copy(), np.zeros((n_y, n_x, 2)), np.zeros((n_y, n_x)), out,
            eout)
         states.append((ex, ey, sliding))
     np.testing.assert_allclose(states[0][0], states[1][0], rtol=0, atol=1e-13)
@@ -273,7 +274,7 @@ def test_zero_slip_from_the_undeformed_state_gives_no_force(law):
     a_rows = 3.7e-3 * np.sqrt(1 - (inp["y"] / 9e-3) ** 2)
     advance_elastic(ex, ey, sliding, 0, inp["x"], inp["y"], inp["qz"], inp["entry"],
                     inp["entry_frac"], a_rows, inp["params"], inp["friction"], car, cstate,
-                    np.zeros((3, cstate.size)), drive, np.zeros((n_y, n_x, 2)), np.zeros((n_y, n_x)), out, eout)
+                    new_predictor(n_x), drive, np.zeros((n_y, n_x, 2)), np.zeros((n_y, n_x)), out, eout)
     assert np.all(out[:, [L.O_FX, L.O_FY, L.O_MZ, L.O_POWER]] == 0.0)
     assert np.all(out[:, L.O_STICK_AREA] == out[:, L.O_LOADED_AREA])
     assert np.all(ex == 0.0) and np.all(ey == 0.0) and np.all(cstate == 0.0)

@@ -9,7 +9,7 @@ import pytest
 from test_bristle import kernel_inputs
 from treadsim_kernels import advance_elastic
 from treadsim_kernels import layout as L
-from treadsim_kernels.elastic import PRED_INFO
+from treadsim_kernels.elastic import PRED_INFO, TANGENT_REFRESH_STEPS, new_predictor
 from treadsim_kernels.numpy_twin_elastic import advance_elastic_numpy
 
 
@@ -22,14 +22,15 @@ def _carcass() -> np.ndarray:
     return car
 
 
-def _run(fn, inp, splits):
-    """``fn`` over the steps of ``inp`` in calls ending at ``splits``; every array after."""
+def _run(fn, inp, splits, carcass=None):
+    """``fn`` over the steps of ``inp`` in calls ending at ``splits`` (carcass
+    :func:`_carcass` unless given); every array after."""
     n_y, n_x = inp["shape"]
     rng = np.random.default_rng(5)
     ex, ey = rng.normal(0, 2e-4, (n_y, n_x)), rng.normal(0, 2e-4, (n_y, n_x))
     sliding = rng.integers(0, 2, (n_y, n_x)).astype(np.uint8)
     cstate = np.zeros(L.S_W + n_x)
-    predictor = np.zeros((3, L.S_W + n_x))
+    predictor = new_predictor(n_x)
     drive = inp["drive"]
     n_steps = drive.shape[0]
     out, eout = np.empty((n_steps, L.N_OUT)), np.empty((n_steps, L.N_EOUT))
@@ -37,7 +38,7 @@ def _run(fn, inp, splits):
     for stop in (*splits, n_steps):
         fn(ex, ey, sliding, (3 + start) % n_x, inp["x"], inp["y"], inp["qz"], inp["entry"],
            inp["entry_frac"], np.full(n_y, 3.7e-3), inp["params"], inp["friction"],
-           _carcass(), cstate, predictor, drive[start:stop].copy(), np.zeros((n_y, n_x, 2)),
+           _carcass() if carcass is None else carcass, cstate, predictor, drive[start:stop].copy(), np.zeros((n_y, n_x, 2)),
            np.zeros((n_y, n_x)), out[start:stop], eout[start:stop])
         start = stop
     return dict(out=out, eout=eout, ex=ex, ey=ey, sliding=sliding, cstate=cstate,
@@ -60,3 +61,43 @@ def test_split_call_with_the_predictor_is_bitwise_one_call(fn, law):
     assert np.all(one["eout"][:, L.E_ITER] <= 60)        # every step converged
     assert np.abs(one["cstate"][:L.S_W]).max() > 1e-8    # the carcass moved
 
+
+
+STEADY_STEPS = 120
+
+
+def _steady() -> tuple[dict, np.ndarray]:
+    """Kernel inputs with the last drive row held and a carcass without dampers (yaw and
+    the string, as the steady solver's): from step ~70 on every step is accepted at its
+    predictor, i.e. a chord step with an earlier tangent."""
+    inp = kernel_inputs("coulomb", anisotropic=False, ellipse=True)
+    car = np.zeros(L.N_CARCASS)
+    car[[L.C_KPSI, L.C_TENSION, L.C_FOUNDATION]] = 2.0, 40.0, 2e6
+    car[L.C_TOL], car[L.C_MAX_ITER] = 1e-12, 60
+    return dict(inp, drive=np.tile(inp["drive"][-1], (STEADY_STEPS, 1))), car
+
+
+@pytest.mark.parametrize("fn", [advance_elastic, advance_elastic_numpy],
+                         ids=["kernel", "twin"])
+def test_split_call_keeps_the_chord_tangent(fn):
+    """A step accepted at its predictor keeps the tangent of an earlier evaluation; the
+    predictor carries it (and its age) over a split, so a split inside a run of such
+    steps is bitwise one call."""
+    inp, car = _steady()
+    one = _run(fn, inp, (), car)
+    split = _run(fn, inp, (3, 80, 81, 80 + TANGENT_REFRESH_STEPS + 3), car)
+    for name, value in one.items():
+        assert value.tobytes() == split[name].tobytes(), name
+    iters = one["eout"][:, L.E_ITER]
+    assert np.all(iters[80:] == 1)          # the splits fall in a run of chord steps
+
+
+def test_chord_steps_equal_the_twin():
+    """The kernel and the NumPy twin take the same iterations with the same tangent
+    policy, to the twin tolerances of ``test_elastic``."""
+    inp, car = _steady()
+    kernel, twin = _run(advance_elastic, inp, (), car), _run(advance_elastic_numpy, inp, (), car)
+    np.testing.assert_array_equal(kernel["eout"][:, L.E_ITER], twin["eout"][:, L.E_ITER])
+    scale = np.abs(twin["out"]).max(axis=0) + 1e-300
+    np.testing.assert_allclose(kernel["out"] / scale, twin["out"] / scale, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(kernel["cstate"], twin["cstate"], rtol=1e-8, atol=1e-15)

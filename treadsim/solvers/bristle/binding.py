@@ -348,7 +348,7 @@ def run_kernel(state: BristleState, setup: KernelSetup, drive: FloatArray) -> Fl
     tout = None if setup.thermal is None else np.empty((n_steps, L.N_TOUT))
     # the elastic kernel's per-step outputs and its carcass predictor, carried over chunks
     eout = None if setup.carcass is None else np.empty((n_steps, L.N_EOUT))
-    predictor = None if setup.carcass is None else np.zeros((3, L.S_W + state.n_x))
+    predictor = None if setup.carcass is None else tk.new_predictor(state.n_x)
     done = 0
     try:
         while done < n_steps:
@@ -377,7 +377,7 @@ def _run_chunk(state: BristleState, setup: KernelSetup, drive: FloatArray, out: 
                elastic: tuple[FloatArray, FloatArray] | None = None) -> None:
     """One kernel call over the rows of ``drive`` (from ``state.phase``) into ``out``
     (and ``tout``, thermal; ``elastic`` = (its rows of ``eout``, the carcass predictor
-    (3, 3 + n_x) of ``treadsim_kernels.elastic``, zeros at the start of a call); the phase
+    of ``treadsim_kernels.elastic.new_predictor``, zeros at the start of a call); the phase
     is the caller's to advance."""
     n_steps = drive.shape[0]
     g = setup.grid
