@@ -299,6 +299,7 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
     scratch = lockstep_scratch(block * n_x if lockstep else 0)
     row_sums = np.empty((block, 6))     # F_x, F_y, sum x tau_y, stick, loaded, power
     slide_sums = np.zeros((block, 4))   # of the solved bristles: F_x, F_y, sum x tau_y, power
+    row_end = np.zeros(block, dtype=np.int64)   # gathered bristles of rows b0 .. j: count
     for b0 in range(j0, j1, block):
         b1 = min(j1, b0 + block)
         for n in range(drive.shape[0]):
@@ -328,9 +329,9 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
                     stick += sst
                     loaded += sld
                     if lockstep:
-                        count = gather_sliding(count, scratch, SOLVE, j - b0, exs, eys, sls,
-                                               qs, xs, lo + off, lo, qscale, vsx, c_y, spin,
-                                               0.5 * dxc, dt, k, c)
+                        count = gather_sliding(count, scratch, SOLVE, exs, eys, sls, qs, xs,
+                                               lo + off, qscale, vsx, c_y, spin, 0.5 * dxc,
+                                               dt, k, c)
                         continue
                     for t in range(qs.shape[0]):
                         if sls[t] != SOLVE:
@@ -347,6 +348,7 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
                         mz += xs[t] * ty
                         power += pw
                 r = j - b0
+                row_end[r] = count
                 row_sums[r, 0] = fx
                 row_sums[r, 1] = fy
                 row_sums[r, 2] = mz
@@ -356,8 +358,8 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
             if lockstep:                # the sliding bristles of the block together
                 slide_sums[:] = 0.0
                 solve_gathered(count, scratch, d_slide, friction)
-                scatter_sliding(count, scratch, ex, ey, sliding, b0, x, d_slide, dt,
-                                slide_sums)
+                scatter_sliding(row_end, b1 - b0, k0, scratch, ex, ey, sliding, b0, x,
+                                d_slide, dt, slide_sums)
             for j in range(b0, b1):
                 r = j - b0
                 fx, fy, mz = row_sums[r, 0], row_sums[r, 1], row_sums[r, 2]
