@@ -50,7 +50,7 @@ kernel), the kernel of one row loop (``rigid-coulomb``, ...), ``advance_elastic`
 ``advance_rigid_thermal`` with ``patch_power_thermal`` (the flash model)."""
 
 EXPECTED_S = {"rigid": 40.0, "rigid-coulomb": 8.0, "rigid-isotropic": 12.0,
-              "rigid-general": 10.0, "elastic": 30.0, "thermal": 30.0}
+              "rigid-general": 10.0, "elastic": 50.0, "thermal": 30.0}
 """Seconds a cold compile of each kind takes on a 2-core machine with nothing else
 running (estimates, for the status line before the first compile here)."""
 

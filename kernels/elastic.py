@@ -51,8 +51,9 @@ have these shapes always; their contents on entry do not matter.
 import math
 
 import numpy as np
-from numba import get_num_threads, njit, prange, set_num_threads
+from numba import get_num_threads, njit, prange
 
+from .borrow import borrowed
 from .carcass_newton import (
     GXY_COL,
     K_COL,
@@ -146,8 +147,8 @@ def new_predictor(n_x):
 
 
 PARALLEL_MIN_CELLS = 20000
-"""Grids with fewer bristles evaluate their rows on one thread (:func:`advance_elastic`
-sets Numba's thread count to 1 for the call). Higher than the rigid kernel's 4000: this
+"""Grids with fewer bristles evaluate their rows on the calling thread, in a plain loop
+(:func:`advance_elastic`). Higher than the rigid kernel's 4000: this
 kernel starts two parallel regions per step (the rigid one one per call), and with a
 core held by another process each start on two threads can wait for a scheduler time
 slice (a 200 x 50 transient once took 6.4 s on 2 threads instead of 35 ms)."""
@@ -177,33 +178,31 @@ def _w_at(x0, xj, w, n_x, dx, ratio):
 def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
                     params, friction, carcass, cstate, predictor, drive, cell_g, cell_qy, out,
                     eout):
-    """The elastic kernel (module docstring): its rows in parallel on Numba's current
-    thread count, or on the calling thread alone for grids below
-    :data:`PARALLEL_MIN_CELLS` bristles.
+    """The elastic kernel (module docstring): its rows in parallel (a ``prange`` loop) on
+    Numba's current thread count when that is more than one and the grid has at least
+    :data:`PARALLEL_MIN_CELLS` bristles, else in a plain loop on the calling thread.
 
-    The rows are a ``prange`` loop either way: run on one thread it was 1.4-1.6x faster
-    than the same rows in a plain loop (200 x 50 and 100 x 50 transients, one thread,
-    measured interleaved; where LLVM loses the time in the plain loop is not pinned down),
-    and setting the thread count inside the compiled code would keep Numba from caching
-    it. Rows are summed in row order, so the thread count does not change the bits."""
+    The plain loop runs over borrowed arrays (:mod:`treadsim_kernels.borrow`): with the
+    reference counts of the arrays handed to each inlined row and of its views it was
+    1.4-1.6x slower than the ``prange`` loop on one thread; without them it is 0.75-0.87x
+    its time in transients and 0.74-0.78x in steady steps (100 x 10, 200 x 50), 0.95x /
+    0.87x at 400 x 100 (one thread, same process), and a step no longer starts a
+    parallel region (~1 us each, two per step). Both loops evaluate a row with the same
+    compiled code (the row index unsigned in both) and sum rows in row order, so the bits
+    do not depend on the loop or the thread count."""
     if predictor.shape != (N_PRED, S_W + ex.shape[1]):
         raise ValueError(f"predictor has shape {predictor.shape}, expected "
                          f"{(N_PRED, S_W + ex.shape[1])} (new_predictor)")
-    threads = get_num_threads()
-    if ex.shape[0] * ex.shape[1] < PARALLEL_MIN_CELLS:
-        set_num_threads(1)
-    try:
-        _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
-                         row_half_length, params, friction, carcass, cstate, predictor, drive,
-                         cell_g, cell_qy, out, eout)
-    finally:
-        set_num_threads(threads)
+    parallel = get_num_threads() > 1 and ex.shape[0] * ex.shape[1] >= PARALLEL_MIN_CELLS
+    _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
+                     row_half_length, params, friction, carcass, cstate, predictor, drive,
+                     cell_g, cell_qy, out, eout)
 
 
 @njit(cache=True)
-def _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
-                     params, friction, carcass, cstate, predictor, drive, cell_g, cell_qy, out,
-                     eout):
+def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
+                     row_half_length, params, friction, carcass, cstate, predictor, drive,
+                     cell_g, cell_qy, out, eout):
     n_y, n_x = ex.shape
     n_c = S_W + n_x
     fast = is_radial_return(params, friction)
@@ -246,7 +245,7 @@ def _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_ha
         # accepted at once keeps the tangent it was proposed with (refreshed now and then)
         fresh = (n == 0 and not history) or prev_iters >= 2 \
             or tangent_age >= TANGENT_REFRESH_STEPS
-        iters = _newton(c, c_next, c_try, c_old, fast and prev_iters >= 2, fresh, tol,
+        iters = _newton(parallel, c, c_next, c_try, c_old, fast and prev_iters >= 2, fresh, tol,
                         max_iter, args, tot, hrr, lin, x, y, cell_g, cell_qy, cols, carcass,
                         ratio, params[P_DX], drive[n, D_DT], use_w)
         prev_iters = iters
@@ -274,15 +273,24 @@ def _advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_ha
             _copy(cur_s[j], sliding[j])
 
 
+@njit(cache=True, inline="always")
+def _eval(parallel, lean, with_tangent, c, args):
+    """:func:`_evaluate` (rows in parallel) or :func:`_evaluate_serial`."""
+    if parallel:
+        return _evaluate(lean, with_tangent, c, *args)
+    return _evaluate_serial(lean, with_tangent, c, *args)
+
+
 @njit(cache=True)
-def _newton(c, c_next, c_try, c_old, lean, fresh, tol, max_iter, args, tot, hrr, lin, x, y,
-            cell_g, cell_qy, cols, carcass, ratio, dxc, dt, use_w):
+def _newton(parallel, c, c_next, c_try, c_old, lean, fresh, tol, max_iter, args, tot, hrr,
+            lin, x, y, cell_g, cell_qy, cols, carcass, ratio, dxc, dt, use_w):
     """Damped Newton from the predictor c (``docs/physics.md``); c becomes the accepted
     iterate, evaluated in full (its bristles in the ``nxt`` buffers of ``args``), c_next
     its proposal. The predictor is evaluated with the tangent when ``fresh`` (else the
     last one is kept), the first trial without it (a chord step with the predictor's).
-    Returns the iterations used (max_iter + 1: not converged)."""
-    r = _evaluate(lean, fresh, c, *args)
+    ``parallel``: rows in parallel. Returns the iterations used (max_iter + 1: not
+    converged)."""
+    r = _eval(parallel, lean, fresh, c, args)
     propose(c, c_old, c_next, tot, hrr, lin, x, y, cell_g, cell_qy, cols, carcass, ratio, dxc, dt,
             use_w)
     lam = 1.0
@@ -290,11 +298,11 @@ def _newton(c, c_next, c_try, c_old, lean, fresh, tol, max_iter, args, tot, hrr,
     for it in range(max_iter):
         if _change(c, c_next, dxc * x.shape[0], use_w) <= tol:
             if not committable:
-                _evaluate(False, False, c, *args)
+                _eval(parallel, False, False, c, args)
             return it + 1
         for i in range(c.shape[0]):
             c_try[i] = c[i] + lam * (c_next[i] - c[i])
-        r_try = _evaluate(False, it != 0, c_try, *args)
+        r_try = _eval(parallel, False, it != 0, c_try, args)
         if r_try <= r * (1.0 - 1e-4 * lam) or lam <= 1.0 / 64.0:
             r = r_try
             _copy(c_try, c)
@@ -306,7 +314,7 @@ def _newton(c, c_next, c_try, c_old, lean, fresh, tol, max_iter, args, tot, hrr,
             lam *= 0.5
             committable = False
     if not committable:
-        _evaluate(False, False, c, *args)
+        _eval(parallel, False, False, c, args)
     return max_iter + 1
 
 
@@ -377,10 +385,45 @@ def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k
     """
     n_y = cur_x.shape[0]
     _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
-    for j in prange(n_y):       # on one thread for small grids (advance_elastic)
+    for j in prange(n_y):
         _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y,
              qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide, drive,
              n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
+    return _totals(with_tangent, c, c_old, x, y, params, drive, n, ratio, use_w, cell_g,
+                   cell_qy, sums, tot, hrr, cols, carcass)
+
+
+@njit(cache=True)
+def _evaluate_serial(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x,
+                     y, qz, entry, entry_frac, row_half_length, params, friction, fast,
+                     mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, tot, hrr,
+                     cols, ddy_col, carcass):
+    """:func:`_evaluate` with the rows in a plain loop on the calling thread, over
+    borrowed arrays (:mod:`treadsim_kernels.borrow`) and with the row index unsigned as
+    in the ``prange`` loop, so that each row runs the same compiled code."""
+    n_y = cur_x.shape[0]
+    _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
+    cur_x, cur_y, cur_s = borrowed(cur_x), borrowed(cur_y), borrowed(cur_s)
+    nxt_x, nxt_y, nxt_s = borrowed(nxt_x), borrowed(nxt_y), borrowed(nxt_s)
+    qz, x, y, ddy_col = borrowed(qz), borrowed(x), borrowed(y), borrowed(ddy_col)
+    cell_g, cell_qy, sums = borrowed(cell_g), borrowed(cell_qy), borrowed(sums)
+    entry, entry_frac = borrowed(entry), borrowed(entry_frac)
+    row_half_length, params, friction = borrowed(row_half_length), borrowed(params), \
+        borrowed(friction)
+    drive, c, c_old = borrowed(drive), borrowed(c), borrowed(c_old)
+    for j in range(np.uint64(n_y)):
+        _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y,
+             qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide, drive,
+             n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
+    return _totals(with_tangent, c, c_old, x, y, params, drive, n, ratio, use_w, cell_g,
+                   cell_qy, sums, tot, hrr, cols, carcass)
+
+
+@njit(cache=True)
+def _totals(with_tangent, c, c_old, x, y, params, drive, n, ratio, use_w, cell_g, cell_qy,
+            sums, tot, hrr, cols, carcass):
+    """After the rows of an evaluation: ``tot``, the tangent (``with_tangent``) and the
+    residual norm [N] (:func:`_evaluate`)."""
     reduce_rows(sums, y, tot, hrr, with_tangent)
     if use_w and with_tangent:
         reduce_column_tangent(cell_g, x, y, cols)
