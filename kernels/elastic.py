@@ -1,10 +1,11 @@
-"""Advance the bristle grid on an elastic carcass (Numba; rows in parallel within a step).
+"""Advance the bristle grid on an elastic carcass (Numba; a step's rows in parallel or not).
 
 The carcass modes, their coupling to the bristles and the damped Newton method of a step
 (unknowns, residual, tangent, linear system, iteration, cost) are derived in
 ``docs/physics.md`` ("Elastic carcass", solution per step). Here: the step loop, the
 Newton iteration, and the evaluation of all bristles under a trial carcass (rows in
-parallel; the branch-free row loop of the radial return is in
+parallel with more than one thread on large grids, else in a plain loop on the calling
+thread: :func:`advance_elastic`; the branch-free row loop of the radial return is in
 :mod:`treadsim_kernels.elastic_radial`); the carcass side of a Newton step
 (residual, tangent of the rigid modes, proposal with the string eliminated) is in
 :mod:`treadsim_kernels.carcass_newton`. The new bristle state is written to a second

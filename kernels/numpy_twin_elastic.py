@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .elastic import PRED_COLS, PRED_H, TANGENT_REFRESH_STEPS
+from .elastic import N_PRED, PRED_COLS, PRED_H, TANGENT_REFRESH_STEPS
 from .layout import (
     C_DPSI,
     C_DX,
@@ -147,6 +147,9 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
     x_next = np.append(x[1:], x[-1] + dxc)
     rows_i = np.arange(n_y)[:, None]
     entry_arm = np.where(is_entry, x[None, :] - row_half_length[:, None], 0.0)  # x_i - a_j
+    if predictor.shape != (N_PRED, S_W + n_x):
+        raise ValueError(f"predictor has shape {predictor.shape}, expected "
+                         f"{(N_PRED, S_W + n_x)} (new_predictor)")
     history = predictor[2, 0] > 0.0
     c_best = predictor[0].copy() if history else cstate.copy()
     c_best_before = predictor[1].copy() if history else cstate.copy()
@@ -301,7 +304,10 @@ def _load_tangent(predictor):
 
 
 def _store_tangent(tangent_ev, predictor):
-    """``tangent_ev``'s H and column tangents into ``predictor`` (:func:`_load_tangent`)."""
+    """``tangent_ev``'s H and column tangents into ``predictor`` (:func:`_load_tangent`);
+    nothing when there is none (a call of no steps without history)."""
+    if tangent_ev is None:
+        return
     n_x = predictor.shape[1] - S_W
     for m, key in enumerate(_H_KEYS):
         predictor[PRED_H + m // 3, m % 3] = tangent_ev["hrr"][key]
