@@ -8,8 +8,12 @@ parallel with more than one thread on large grids, else in a plain loop on the c
 thread: :func:`advance_elastic`; the branch-free row loop of the radial return is in
 :mod:`treadsim_kernels.elastic_radial`); the carcass side of a Newton step
 (residual, tangent of the rigid modes, proposal with the string eliminated) is in
-:mod:`treadsim_kernels.carcass_newton`. The new bristle state is written to a second
-buffer that becomes the state when the step is committed (no copy per step).
+:mod:`treadsim_kernels.carcass_newton`. Between steps the state is held in cell order
+(cell i at storage i; the caller's ring buffer is copied in and out once per call), so
+a step reads cell i's bristle at storage i + 1 and writes it at i: the cells behind a
+row's entry cell are one contiguous run in both (in the ring buffer they are two, each
+with the vector loop's fixed cost). The new state is written to a second buffer that
+becomes the state when the step is committed (no copy per step).
 
     advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
                     params, friction, carcass, cstate, predictor, drive, cell_g, cell_qy,
@@ -227,15 +231,17 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     hrr = np.zeros(N_H)
     lin = np.zeros((3, 4))
     cols = np.zeros((n_x, N_COLS))
-    cur_x, cur_y, cur_s = ex, ey, sliding
+    # the state in cell order (cell i at storage i) between steps: a step reads the
+    # bristle of cell i at storage i + 1 (ring phase 1) and writes cell i at i
+    cur_x, cur_y, cur_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
     nxt_x, nxt_y, nxt_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
-    swapped = False
+    _rotate((ex, ey, sliding), phase, (cur_x, cur_y, cur_s), 0)
     prev_iters = int(predictor[PRED_INFO, 1]) if history else 1
     tangent_age = int(predictor[PRED_INFO, 2]) if history else 0   # steps since H was new
     if history:                     # the tangent a chord step of the next step may keep
         _load_tangent(predictor, hrr, cols)
+    k0 = 1 % n_x
     for n in range(drive.shape[0]):
-        k0 = (phase + n + 1) % n_x
         g = 1.0 if n > 0 or history else 0.0
         for i in range(n_c):
             c[i] = c_best[i] + g * (c_best[i] - c_best_before[i])
@@ -255,7 +261,6 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
         cur_x, nxt_x = nxt_x, cur_x
         cur_y, nxt_y = nxt_y, cur_y
         cur_s, nxt_s = nxt_s, cur_s
-        swapped = not swapped
         _copy(c, c_old)
         _copy(c_best, c_best_before)
         _copy(c_next if iters <= max_iter else c, c_best)
@@ -267,11 +272,8 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     predictor[PRED_INFO, 1] = prev_iters
     predictor[PRED_INFO, 2] = tangent_age
     _store_tangent(hrr, cols, predictor)
-    if swapped:         # the state is in the scratch buffers: into the caller's arrays
-        for j in range(n_y):
-            _copy(cur_x[j], ex[j])
-            _copy(cur_y[j], ey[j])
-            _copy(cur_s[j], sliding[j])
+    # into the caller's arrays at the ring phase the steps left (cell i at i + phase + n)
+    _rotate((cur_x, cur_y, cur_s), 0, (ex, ey, sliding), (phase + drive.shape[0]) % n_x)
 
 
 @njit(cache=True, inline="always")
@@ -337,6 +339,27 @@ def _store_tangent(hrr, cols, predictor):
     for m, col in enumerate((GXY_COL, K_COL, P_COL)):
         for i in range(cols.shape[0]):
             predictor[PRED_COLS + m, i] = cols[i, col]
+
+
+@njit(cache=True)
+def _rotate(src, src_phase, dst, dst_phase):
+    """The state ``src = (ex, ey, sliding)``, cell i at storage (i + src_phase) mod n_x,
+    into ``dst`` with cell i at (i + dst_phase) mod n_x."""
+    for a, b in ((src[0], dst[0]), (src[1], dst[1])):
+        _rotate_array(a, src_phase, b, dst_phase)
+    _rotate_array(src[2], src_phase, dst[2], dst_phase)
+
+
+@njit(cache=True)
+def _rotate_array(src, src_phase, dst, dst_phase):
+    """One (n_y, n_x) array of :func:`_rotate`."""
+    n_y, n_x = src.shape
+    for j in range(n_y):
+        s, d = src_phase % n_x, dst_phase % n_x
+        for _ in range(n_x):
+            dst[j, d] = src[j, s]
+            s = s + 1 if s + 1 < n_x else 0
+            d = d + 1 if d + 1 < n_x else 0
 
 
 @njit(cache=True)
@@ -496,7 +519,8 @@ def _radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j, a_
 @njit(cache=True)
 def _eval_row(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j, params, friction,
               drive, n, ddx, ddy_col, ddy_entry, cells, sums):
-    """Row j with the general contact law (:func:`update_bristle`); stick tangent."""
+    """Row j with the general contact law (:func:`update_bristle`); stick tangent. The
+    old state is read at ring phase k0, the new one written in cell order."""
     n_x = ex.shape[1]
     ex_n, ey_n, sl_n = nxt
     kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
@@ -519,7 +543,7 @@ def _eval_row(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j, para
             sums[j, R_OUT] += 0.5 * (kx * eox * eox + ky * eoy * eoy) * da
         if q <= 0.0 or i > entry_j:
             set_cell(cells, j, i, 0.0, 0.0, 0.0)
-            clear_state(j, k, nxt)
+            clear_state(j, i, nxt)
             continue
         if i == entry_j:
             eox = 0.0
@@ -539,9 +563,9 @@ def _eval_row(j, ex, ey, sliding, nxt, k0, x, yj, qz, entry_j, frac_j, a_j, para
         enx, eny, tx, ty, slides, pw = update_bristle(
             eox, eoy, vsx, vsy, ddx_i, ddy, h, inv_h, q, kx, ky, cx, cy,
             mu_restick if was_sliding else mu_stick, friction)
-        ex_n[j, k] = enx
-        ey_n[j, k] = eny
-        sl_n[j, k] = 1 if slides else 0
+        ex_n[j, i] = enx
+        ey_n[j, i] = eny
+        sl_n[j, i] = 1 if slides else 0
         sums[j, R_LOADED] += da
         gxx = 0.0 if slides else (kx + cx * inv_h) * da
         gyy = 0.0 if slides else (ky + cy * inv_h) * da

@@ -75,9 +75,11 @@ def eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, fr
     consistent tangent ``G = K r (I - e_t e_t^T / |e_t|^2)``, ``r = mu q / (K |e_t|)``
     (r = 1 and G = K I when stuck). Branch-free over the cells behind the entry cell so
     that the loop vectorises; the sums may be reassociated (they differ from
-    :func:`_eval_row` by rounding). ``nxt = (ex, ey, sliding)`` of the new state, or None
-    for the Newton sums alone (F, M_z, tangent; no state and no output sums); ``tangent``
-    (any array) to accumulate the tangent sums, or None without them."""
+    :func:`_eval_row` by rounding). The old state ``ex, ey, sliding`` is read at ring
+    phase k0, the new one ``nxt = (ex, ey, sliding)`` written in cell order (cell i at
+    storage i), or None for the Newton sums alone (F, M_z, tangent; no state and no
+    output sums); ``tangent`` (any array) to accumulate the tangent sums, or None without
+    them."""
     n_x = ex.shape[1]
     k, dxc, da = params[P_KY], params[P_DX], params[P_DA]
     inv_k = 1.0 / k
@@ -93,7 +95,7 @@ def eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, fr
         if hi <= lo:
             continue
         a, b = lo + off, hi + off
-        run = _radial_run(ex[j, a:b], ey[j, a:b], sliding[j, a:b], _state_views(nxt, j, a, b),
+        run = _radial_run(ex[j, a:b], ey[j, a:b], sliding[j, a:b], _state_views(nxt, j, lo, hi),
                           tangent, _cell_views(cells, j, lo, hi), qz[j, lo:hi], x[lo:hi],
                           ddy_col[lo:hi], qscale, vsx, vsy0, spin, dt, ddx, mu_stick,
                           mu_restick, mu_slide, k, da)
@@ -119,7 +121,7 @@ def eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, fr
     wrk += ddx * fx
     power *= k / dt
     mz = mzx - yj * fx
-    outflow = clear_front(j, entry_j, k0, (ex, ey), nxt, cells, outflow)
+    outflow = clear_front(j, entry_j, k0, 0, (ex, ey), nxt, cells, outflow)
     gyy_entry = 0.0
     if 0 <= entry_j < n_x:        # the entering bristle (part of a step) replaces the stored
         i = entry_j
@@ -150,11 +152,11 @@ def eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, fr
             set_cell(cells, j, i, 0.0, 0.0, k * eny * da)
             if nxt is not None:
                 ex_n, ey_n, sl_n = nxt
-                ex_n[j, s], ey_n[j, s], sl_n[j, s] = enx, eny, 1 if slides else 0
+                ex_n[j, i], ey_n[j, i], sl_n[j, i] = enx, eny, 1 if slides else 0
         else:
             set_cell(cells, j, i, 0.0, 0.0, 0.0)
             if nxt is not None:
-                clear_state(j, s, nxt)
+                clear_state(j, i, nxt)
     kda = k * da
     sums[j, R_FX], sums[j, R_FY], sums[j, R_MZ] = fx * kda, fy * kda, mz * kda
     sums[j, R_STICK], sums[j, R_LOADED], sums[j, R_POWER] = stick * da, loaded * da, power * da

@@ -63,13 +63,14 @@ def ring_run(seg, k0, n_x, entry_j):
 
 
 @njit(cache=True, inline="always")
-def clear_front(j, entry_j, k0, old, new, cells, outflow):
+def clear_front(j, entry_j, k0, k0_new, old, new, cells, outflow):
     """Cells of row j in front of its entry cell carry no bristle in contact.
 
-    ``old = (ex, ey)`` the state before the step, ``new = (ex, ey, sliding)`` the state
-    written (may be ``old``'s arrays), or None to write none; ``cells`` the per-cell
-    outputs of the string (:func:`set_cell`) or None. Returns ``outflow`` plus
-    ``sum |e_old|^2`` [m^2] of the bristles cleared (with ``new`` only)."""
+    ``old = (ex, ey)`` the state before the step, read at ring phase k0; ``new = (ex,
+    ey, sliding)`` the state written at ring phase k0_new (may be ``old``'s arrays, at
+    the same phase), or None to write none; ``cells`` the per-cell outputs of the string
+    (:func:`set_cell`) or None. Returns ``outflow`` plus ``sum |e_old|^2`` [m^2] of the
+    bristles cleared (with ``new`` only)."""
     ex, ey = old
     n_x = ex.shape[1]
     for i in range(max(entry_j + 1, 0), n_x):
@@ -79,7 +80,10 @@ def clear_front(j, entry_j, k0, old, new, cells, outflow):
         set_cell(cells, j, i, 0.0, 0.0, 0.0)
         if new is not None:
             outflow += ex[j, s] ** 2 + ey[j, s] ** 2
-            clear_state(j, s, new)
+            s_new = i + k0_new
+            if s_new >= n_x:
+                s_new -= n_x
+            clear_state(j, s_new, new)
     return outflow
 
 

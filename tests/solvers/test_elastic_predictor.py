@@ -101,3 +101,39 @@ def test_chord_steps_equal_the_twin():
     scale = np.abs(twin["out"]).max(axis=0) + 1e-300
     np.testing.assert_allclose(kernel["out"] / scale, twin["out"] / scale, rtol=0, atol=1e-10)
     np.testing.assert_allclose(kernel["cstate"], twin["cstate"], rtol=1e-8, atol=1e-15)
+
+
+def _at_phase(state: np.ndarray, phase: int) -> np.ndarray:
+    """A state in cell order (cell i at column i) stored at ring phase ``phase``."""
+    return np.roll(state, phase, axis=1)
+
+
+@pytest.mark.parametrize("law", ["coulomb", "exponential"])
+def test_kernel_result_does_not_depend_on_the_ring_phase(law):
+    """The ring phase is only where a row's cells are stored: the same bristles stored at
+    another phase give the same bits (the kernel works in cell order between steps, so
+    no sum is split at the ring's wrap), and the final state is the same one stored at
+    the phase the steps leave."""
+    inp = kernel_inputs(law, anisotropic=False, ellipse=True)
+    n_y, n_x = inp["shape"]
+    rng = np.random.default_rng(11)
+    cells = (rng.normal(0, 2e-4, (n_y, n_x)), rng.normal(0, 2e-4, (n_y, n_x)),
+             rng.integers(0, 2, (n_y, n_x)).astype(np.uint8))
+    drive = inp["drive"]
+    n_steps = drive.shape[0]
+    results = []
+    for phase in (0, 1, 5, n_x - 1):
+        ex, ey, sliding = (_at_phase(a, phase) for a in cells)
+        cstate = np.zeros(L.S_W + n_x)
+        out, eout = np.empty((n_steps, L.N_OUT)), np.empty((n_steps, L.N_EOUT))
+        advance_elastic(ex, ey, sliding, phase, inp["x"], inp["y"], inp["qz"], inp["entry"],
+                        inp["entry_frac"], np.full(n_y, 3.7e-3), inp["params"],
+                        inp["friction"], _carcass(), cstate, new_predictor(n_x), drive,
+                        np.zeros((n_y, n_x, 2)), np.zeros((n_y, n_x)), out, eout)
+        end = phase + n_steps
+        results.append((out, eout, cstate,
+                        *(_at_phase(a, -end) for a in (ex, ey, sliding))))
+    for other in results[1:]:
+        for a, b in zip(results[0], other, strict=True):
+            assert a.tobytes() == b.tobytes()
+    assert np.abs(results[0][0][:, L.O_FY]).max() > 0.0
