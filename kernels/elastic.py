@@ -236,6 +236,22 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     cur_x, cur_y, cur_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
     nxt_x, nxt_y, nxt_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
     _rotate((ex, ey, sliding), phase, (cur_x, cur_y, cur_s), 0)
+    # no reference counts in the step loop (every array here outlives it)
+    keep = (c_old, c_best, c_best_before, c, c_next, c_try, ddy_col, sums, tot, hrr, lin, cols,
+            cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s)
+    c_old, c_best, c_best_before = borrowed(c_old), borrowed(c_best), borrowed(c_best_before)
+    c, c_next, c_try, ddy_col = borrowed(c), borrowed(c_next), borrowed(c_try), borrowed(ddy_col)
+    sums, tot, hrr, lin, cols = borrowed(sums), borrowed(tot), borrowed(hrr), borrowed(lin), \
+        borrowed(cols)
+    cur_x, cur_y, cur_s = borrowed(cur_x), borrowed(cur_y), borrowed(cur_s)
+    nxt_x, nxt_y, nxt_s = borrowed(nxt_x), borrowed(nxt_y), borrowed(nxt_s)
+    x, y, qz, entry, entry_frac = borrowed(x), borrowed(y), borrowed(qz), borrowed(entry), \
+        borrowed(entry_frac)
+    row_half_length, params, friction = borrowed(row_half_length), borrowed(params), \
+        borrowed(friction)
+    carcass, drive = borrowed(carcass), borrowed(drive)
+    cell_g, cell_qy, out, eout = borrowed(cell_g), borrowed(cell_qy), borrowed(out), \
+        borrowed(eout)
     prev_iters = int(predictor[PRED_INFO, 1]) if history else 1
     tangent_age = int(predictor[PRED_INFO, 2]) if history else 0   # steps since H was new
     if history:                     # the tangent a chord step of the next step may keep
@@ -274,6 +290,13 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     _store_tangent(hrr, cols, predictor)
     # into the caller's arrays at the ring phase the steps left (cell i at i + phase + n)
     _rotate((cur_x, cur_y, cur_s), 0, (ex, ey, sliding), (phase + drive.shape[0]) % n_x)
+    _hold(keep)
+
+
+@njit(cache=True)
+def _hold(arrays):
+    """A use of ``arrays`` after the step loop (their borrowed copies need them alive)."""
+    return len(arrays)
 
 
 @njit(cache=True, inline="always")
