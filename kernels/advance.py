@@ -224,7 +224,7 @@ def _advance_row_coulomb(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, 
         mz = k * xey_sum                         # - y_j F_x is added below
         mz -= yj * fx
         power *= k / dt
-        clear_front(j, entry_j, k0, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
+        clear_front(j, entry_j + 1, k0, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
         if entry_j >= 0:                # the entering bristle: part of a step
             i = entry_j
             s = (i + k0) % n_x
@@ -378,7 +378,7 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
                 vsx = c_x + spin * yj
                 mz -= yj * fx
                 entry_j = entry[j]
-                clear_front(j, entry_j, k0, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
+                clear_front(j, entry_j + 1, k0, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
                 if entry_j >= 0:        # the entering bristle: general update, part step
                     i = entry_j
                     s = (i + k0) % n_x

@@ -348,7 +348,7 @@ def _row_isotropic(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, par
                 t_max = max(t_max, t_end)
                 t_area += t_end
         mz -= yj * fx
-        clear_front(j, entry_j, k0, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
+        clear_front(j, entry_j + 1, k0, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
         for i in range(max(entry_j + 1, 0), n_x):
             s = i + k0
             if s >= n_x:

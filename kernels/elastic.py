@@ -9,11 +9,14 @@ thread: :func:`advance_elastic`; the branch-free row loop of the radial return i
 :mod:`treadsim_kernels.elastic_radial`); the carcass side of a Newton step
 (residual, tangent of the rigid modes, proposal with the string eliminated) is in
 :mod:`treadsim_kernels.carcass_newton`. Between steps the state is held in cell order
-(cell i at storage i; the caller's ring buffer is copied in and out once per call), so
-a step reads cell i's bristle at storage i + 1 and writes it at i: the cells behind a
-row's entry cell are one contiguous run in both (in the ring buffer they are two, each
-with the vector loop's fixed cost). The new state is written to a second buffer that
-becomes the state when the step is committed (no copy per step).
+(cell i at column i; the caller's ring buffer is copied in and out once per call) in
+arrays padded with :data:`elastic_radial.PAD` columns, the bristle leaving cell 0
+copied to column n_x: a step reads cell i's bristle at column i + 1 and writes it at i,
+so the cells behind a row's entry cell are one contiguous run (in the ring buffer they
+are two, each with the vector loop's fixed cost), which the radial return extends over
+the cells out of contact to a multiple of PAD (no scalar remainder). The new state is
+written to a second buffer that becomes the state when the step is committed (no copy
+per step).
 
     advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
                     params, friction, carcass, cstate, predictor, drive, cell_g, cell_qy,
@@ -88,7 +91,7 @@ from .carcass_newton import (
     residual_norm,
 )
 from .contact import update_bristle
-from .elastic_radial import eval_row_radial
+from .elastic_radial import PAD, eval_row_radial
 from .layout import (
     C_FOUNDATION,
     C_MAX_ITER,
@@ -225,20 +228,31 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     c = np.empty(n_c)               # accepted iterate
     c_next = np.empty(n_c)          # Newton proposal from c
     c_try = np.empty(n_c)
-    ddy_col = np.empty(n_x)
+    ddy_col = np.zeros(n_x + PAD)   # zero beyond the grid (elastic_radial.PAD)
     sums = np.zeros((n_y, N_SUMS))
     tot = np.zeros(N_SUMS)
     hrr = np.zeros(N_H)
     lin = np.zeros((3, 4))
     cols = np.zeros((n_x, N_COLS))
-    # the state in cell order (cell i at storage i) between steps: a step reads the
-    # bristle of cell i at storage i + 1 (ring phase 1) and writes cell i at i
-    cur_x, cur_y, cur_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
-    nxt_x, nxt_y, nxt_s = np.empty_like(ex), np.empty_like(ey), np.empty_like(sliding)
+    # the state in cell order (cell i at column i) between steps, padded with PAD zero
+    # columns, the bristle leaving cell 0 copied to column n_x: a step reads cell i's
+    # bristle at column i + 1 and writes it at i (elastic_radial.eval_row_radial)
+    width = n_x + PAD
+    cur_x, cur_y = np.zeros((n_y, width)), np.zeros((n_y, width))
+    nxt_x, nxt_y = np.zeros((n_y, width)), np.zeros((n_y, width))
+    cur_s, nxt_s = np.zeros((n_y, width), np.uint8), np.zeros((n_y, width), np.uint8)
     _rotate((ex, ey, sliding), phase, (cur_x, cur_y, cur_s), 0)
+    _wrap_column(cur_x, cur_y, cur_s, n_x)
+    qz_pad = np.zeros((n_y, width))
+    x_pad = np.empty(width)
+    for i in range(width):
+        x_pad[i] = x[i] if i < n_x else x[n_x - 1] + (i - n_x + 1) * params[P_DX]
+    for j in range(n_y):
+        for i in range(n_x):
+            qz_pad[j, i] = qz[j, i]
     # no reference counts in the step loop (every array here outlives it)
     keep = (c_old, c_best, c_best_before, c, c_next, c_try, ddy_col, sums, tot, hrr, lin, cols,
-            cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s)
+            cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, qz_pad, x_pad)
     c_old, c_best, c_best_before = borrowed(c_old), borrowed(c_best), borrowed(c_best_before)
     c, c_next, c_try, ddy_col = borrowed(c), borrowed(c_next), borrowed(c_try), borrowed(ddy_col)
     sums, tot, hrr, lin, cols = borrowed(sums), borrowed(tot), borrowed(hrr), borrowed(lin), \
@@ -247,6 +261,7 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     nxt_x, nxt_y, nxt_s = borrowed(nxt_x), borrowed(nxt_y), borrowed(nxt_s)
     x, y, qz, entry, entry_frac = borrowed(x), borrowed(y), borrowed(qz), borrowed(entry), \
         borrowed(entry_frac)
+    qz_pad, x_pad = borrowed(qz_pad), borrowed(x_pad)
     row_half_length, params, friction = borrowed(row_half_length), borrowed(params), \
         borrowed(friction)
     carcass, drive = borrowed(carcass), borrowed(drive)
@@ -261,7 +276,8 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
         g = 1.0 if n > 0 or history else 0.0
         for i in range(n_c):
             c[i] = c_best[i] + g * (c_best[i] - c_best_before[i])
-        args = (cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry, entry_frac,
+        args = (cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, x_pad, qz_pad, entry,
+                entry_frac,
                 row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
                 use_w, cell_g, cell_qy, sums, tot, hrr, cols, ddy_col, carcass)
         # a predictor that rarely converges at once needs the Newton sums alone; one
@@ -277,6 +293,7 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
         cur_x, nxt_x = nxt_x, cur_x
         cur_y, nxt_y = nxt_y, cur_y
         cur_s, nxt_s = nxt_s, cur_s
+        _wrap_column(cur_x, cur_y, cur_s, n_x)
         _copy(c, c_old)
         _copy(c_best, c_best_before)
         _copy(c_next if iters <= max_iter else c, c_best)
@@ -289,7 +306,8 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     predictor[PRED_INFO, 2] = tangent_age
     _store_tangent(hrr, cols, predictor)
     # into the caller's arrays at the ring phase the steps left (cell i at i + phase + n)
-    _rotate((cur_x, cur_y, cur_s), 0, (ex, ey, sliding), (phase + drive.shape[0]) % n_x)
+    _rotate((cur_x[:, :n_x], cur_y[:, :n_x], cur_s[:, :n_x]), 0, (ex, ey, sliding),
+            (phase + drive.shape[0]) % n_x)
     _hold(keep)
 
 
@@ -365,6 +383,13 @@ def _store_tangent(hrr, cols, predictor):
 
 
 @njit(cache=True)
+def _wrap_column(ex, ey, sliding, n_x):
+    """Column n_x := column 0 (the bristle leaving cell 0) of a padded state."""
+    for j in range(ex.shape[0]):
+        ex[j, n_x], ey[j, n_x], sliding[j, n_x] = ex[j, 0], ey[j, 0], sliding[j, 0]
+
+
+@njit(cache=True)
 def _rotate(src, src_phase, dst, dst_phase):
     """The state ``src = (ex, ey, sliding)``, cell i at storage (i + src_phase) mod n_x,
     into ``dst`` with cell i at (i + dst_phase) mod n_x."""
@@ -419,8 +444,9 @@ def _write_outputs(n, c, iters, tot, out, eout):
 
 @njit(cache=True, parallel=True)
 def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz,
-              entry, entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n,
-              c_old, ratio, use_w, cell_g, cell_qy, sums, tot, hrr, cols, ddy_col, carcass):
+              x_pad, qz_pad, entry, entry_frac, row_half_length, params, friction, fast,
+              mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, tot, hrr, cols,
+              ddy_col, carcass):
     """All bristles of step n under carcass c into the ``nxt`` buffers, rows in parallel
     (``lean``: the Newton sums alone, see
     :func:`treadsim_kernels.elastic_radial.eval_row_radial`).
@@ -433,18 +459,18 @@ def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k
     n_y = cur_x.shape[0]
     _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
     for j in prange(n_y):
-        _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y,
-             qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide, drive,
-             n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
+        _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, (nxt_x, nxt_y, nxt_s), k0, x, y,
+             qz, (x_pad, qz_pad), entry, entry_frac, row_half_length, params, friction, fast,
+             mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
     return _totals(with_tangent, c, c_old, x, y, params, drive, n, ratio, use_w, cell_g,
                    cell_qy, sums, tot, hrr, cols, carcass)
 
 
 @njit(cache=True)
 def _evaluate_serial(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x,
-                     y, qz, entry, entry_frac, row_half_length, params, friction, fast,
-                     mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, tot, hrr,
-                     cols, ddy_col, carcass):
+                     y, qz, x_pad, qz_pad, entry, entry_frac, row_half_length, params,
+                     friction, fast, mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy,
+                     sums, tot, hrr, cols, ddy_col, carcass):
     """:func:`_evaluate` with the rows in a plain loop on the calling thread, over
     borrowed arrays (:mod:`treadsim_kernels.borrow`) and with the row index unsigned as
     in the ``prange`` loop, so that each row runs the same compiled code."""
@@ -453,15 +479,16 @@ def _evaluate_serial(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, n
     cur_x, cur_y, cur_s = borrowed(cur_x), borrowed(cur_y), borrowed(cur_s)
     nxt_x, nxt_y, nxt_s = borrowed(nxt_x), borrowed(nxt_y), borrowed(nxt_s)
     qz, x, y, ddy_col = borrowed(qz), borrowed(x), borrowed(y), borrowed(ddy_col)
+    qz_pad, x_pad = borrowed(qz_pad), borrowed(x_pad)
     cell_g, cell_qy, sums = borrowed(cell_g), borrowed(cell_qy), borrowed(sums)
     entry, entry_frac = borrowed(entry), borrowed(entry_frac)
     row_half_length, params, friction = borrowed(row_half_length), borrowed(params), \
         borrowed(friction)
     drive, c, c_old = borrowed(drive), borrowed(c), borrowed(c_old)
     for j in range(np.uint64(n_y)):
-        _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y,
-             qz, entry, entry_frac, row_half_length, params, friction, fast, mu_slide, drive,
-             n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
+        _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, (nxt_x, nxt_y, nxt_s), k0, x, y,
+             qz, (x_pad, qz_pad), entry, entry_frac, row_half_length, params, friction, fast,
+             mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
     return _totals(with_tangent, c, c_old, x, y, params, drive, n, ratio, use_w, cell_g,
                    cell_qy, sums, tot, hrr, cols, carcass)
 
@@ -493,48 +520,57 @@ def _column_displacement(c, c_old, x, dxc, use_w, ddy_col):
 
 
 @njit(cache=True, inline="always")
-def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, entry,
+def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padded, entry,
          entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
          use_w, cell_g, cell_qy, sums, ddy_col):
+    """Row j of an evaluation. The state buffers ``cur_*`` and ``nxt = (ex, ey,
+    sliding)`` are padded (:data:`elastic_radial.PAD` columns), ``padded = (x, qz)``
+    padded likewise; the general loop gets the grid's n_x columns at ring phase k0 = 1.
+    (At most 30 arguments: a call with more compiles to ``f(*args)``, which Numba cannot
+    inline.)"""
+    n_x = x.shape[0]
+    nxt_x, nxt_y, nxt_s = nxt
+    x_pad, qz_pad = padded
     yj, a_j, entry_j = y[j], row_half_length[j], entry[j]
     ddx = (c[S_U] - c[S_PSI] * yj) - (c_old[S_U] - c_old[S_PSI] * yj)
     ddy_entry = 0.0
-    if 0 <= entry_j < x.shape[0]:
+    if 0 <= entry_j < n_x:
         ddy_entry = c[S_PSI] * (x[entry_j] - a_j)
         if use_w:
-            ddy_entry += c[S_W + entry_j] - _w_at(x[0], a_j, c[S_W:], x.shape[0],
-                                                  params[P_DX], ratio)
-    nxt = (nxt_x, nxt_y, nxt_s)
+            ddy_entry += c[S_W + entry_j] - _w_at(x[0], a_j, c[S_W:], n_x, params[P_DX],
+                                                  ratio)
     ddy_lin = (c[S_V] - c_old[S_V] - c_old[S_PSI] * params[P_DX], c[S_PSI] - c_old[S_PSI])
     if not fast:
-        _eval_row(j, cur_x, cur_y, cur_s, nxt, k0, x, yj, qz, entry_j, entry_frac[j], a_j,
-                  params, friction, drive, n, ddx, ddy_col, ddy_entry, (cell_g, cell_qy), sums)
+        _eval_row(j, cur_x[:, :n_x], cur_y[:, :n_x], cur_s[:, :n_x],
+                  (nxt_x[:, :n_x], nxt_y[:, :n_x], nxt_s[:, :n_x]), k0, x, yj, qz, entry_j,
+                  entry_frac[j], a_j, params, friction, drive, n, ddx, ddy_col,
+                  ddy_entry, (cell_g, cell_qy), sums)
     elif lean:              # Newton sums only: no new state, no output sums
-        _radial(j, cur_x, cur_y, cur_s, None, sums, k0, x, yj, qz, entry_j, entry_frac[j],
-                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, use_w, cell_g,
-                cell_qy, sums)
+        _radial(j, n_x, cur_x, cur_y, cur_s, None, sums, x_pad, yj, qz_pad, entry_j,
+                entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin,
+                ddy_entry, use_w, cell_g, cell_qy, sums)
     elif with_tangent:
-        _radial(j, cur_x, cur_y, cur_s, nxt, sums, k0, x, yj, qz, entry_j, entry_frac[j],
-                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, use_w, cell_g,
-                cell_qy, sums)
+        _radial(j, n_x, cur_x, cur_y, cur_s, nxt, sums, x_pad, yj, qz_pad, entry_j,
+                entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin,
+                ddy_entry, use_w, cell_g, cell_qy, sums)
     else:                   # no tangent sums: the chord step reuses the last ones
-        _radial(j, cur_x, cur_y, cur_s, nxt, None, k0, x, yj, qz, entry_j, entry_frac[j],
-                a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, use_w, cell_g,
-                cell_qy, sums)
+        _radial(j, n_x, cur_x, cur_y, cur_s, nxt, None, x_pad, yj, qz_pad, entry_j,
+                entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin,
+                ddy_entry, use_w, cell_g, cell_qy, sums)
 
 
 @njit(cache=True, inline="always")
-def _radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j, a_j, params,
+def _radial(j, n_x, ex, ey, sliding, nxt, tangent, x, yj, qz, entry_j, frac_j, a_j, params,
             mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, use_w, cell_g, cell_qy, sums):
     """:func:`treadsim_kernels.elastic_radial.eval_row_radial` with the per-cell outputs of
     the string, or without (``cells`` None: compiled without them, so that the loop
     vectorises)."""
     if use_w:
-        eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j,
+        eval_row_radial(j, n_x, ex, ey, sliding, nxt, tangent, x, yj, qz, entry_j, frac_j,
                         a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry,
                         (cell_g, cell_qy), sums)
     else:
-        eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j,
+        eval_row_radial(j, n_x, ex, ey, sliding, nxt, tangent, x, yj, qz, entry_j, frac_j,
                         a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry,
                         None, sums)
 

@@ -57,17 +57,21 @@ from .row_pieces import (
     clear_state,
     entering_path,
     radial_entry,
-    ring_run,
     set_cell,
 )
 
 FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
 
-__all__ = ["eval_row_radial"]
+PAD = 8
+"""Columns of padding beyond the grid's n_x in the arrays of :func:`eval_row_radial`: a
+row's run is extended to a multiple of this many cells (the float64 vector width of
+AVX-512; a multiple of 4 and 2 too)."""
+
+__all__ = ["PAD", "eval_row_radial"]
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, frac_j, a_j,
+def eval_row_radial(j, n_x, ex, ey, sliding, nxt, tangent, x, yj, qz, entry_j, frac_j, a_j,
                     params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, cells,
                     sums):
     """:func:`_eval_row` for the radial return (:func:`is_radial_return`): a sliding
@@ -75,12 +79,17 @@ def eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, fr
     consistent tangent ``G = K r (I - e_t e_t^T / |e_t|^2)``, ``r = mu q / (K |e_t|)``
     (r = 1 and G = K I when stuck). Branch-free over the cells behind the entry cell so
     that the loop vectorises; the sums may be reassociated (they differ from
-    :func:`_eval_row` by rounding). The old state ``ex, ey, sliding`` is read at ring
-    phase k0, the new one ``nxt = (ex, ey, sliding)`` written in cell order (cell i at
-    storage i), or None for the Newton sums alone (F, M_z, tangent; no state and no
-    output sums); ``tangent`` (any array) to accumulate the tangent sums, or None without
-    them."""
-    n_x = ex.shape[1]
+    :func:`_eval_row` by rounding).
+
+    The grid has n_x cells; the arrays are padded (:data:`PAD` columns beyond n_x): the
+    old state ``ex, ey, sliding`` (n_y, n_x + PAD) in cell order, with the bristle
+    leaving cell 0 copied to column n_x, so that cell i's bristle of the step before is
+    at column i + 1 for every cell; the new one ``nxt = (ex, ey, sliding)`` of the same
+    shape, written at column i (or None for the Newton sums alone: F, M_z, tangent; no
+    state and no output sums); ``qz`` (n_y, n_x + PAD) [Pa], ``x`` and ``ddy_col``
+    (n_x + PAD,), zero pressure beyond n_x. ``tangent`` (any array) to accumulate the
+    tangent sums, or None without them; ``cells`` (n_y, n_x) per-cell outputs of the
+    string or None."""
     k, dxc, da = params[P_KY], params[P_DX], params[P_DA]
     inv_k = 1.0 / k
     mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
@@ -90,15 +99,18 @@ def eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, fr
     vsy0 = c_y - spin * 0.5 * dxc                  # V_s,y = vsy0 - spin x_i behind the entry
     fx = fy = mzx = stick = loaded = power = wrk = outflow = stored = 0.0
     gxx = gxy = gxy_x = gyy = gyy_x = gyy_xx = 0.0
-    for seg in range(2):        # cells behind the entry cell: two runs of the ring buffer
-        lo, hi, off = ring_run(seg, k0, n_x, entry_j)
-        if hi <= lo:
-            continue
-        a, b = lo + off, hi + off
-        run = _radial_run(ex[j, a:b], ey[j, a:b], sliding[j, a:b], _state_views(nxt, j, lo, hi),
-                          tangent, _cell_views(cells, j, lo, hi), qz[j, lo:hi], x[lo:hi],
-                          ddy_col[lo:hi], qscale, vsx, vsy0, spin, dt, ddx, mu_stick,
-                          mu_restick, mu_slide, k, da)
+    behind = min(max(entry_j, 0), n_x)             # cells 0 .. behind - 1
+    # the run goes on over the entry cell, those in front and the padding (as cells out
+    # of contact: cleared, their old bristles' energy to the outflow) to a multiple of
+    # PAD cells, so that the vector loop leaves no scalar remainder (not with a string:
+    # its per-cell outputs have n_x columns)
+    covered = behind if cells is not None else -(-behind // PAD) * PAD
+    if behind > 0:
+        run = _radial_run(ex[j, 1:covered + 1], ey[j, 1:covered + 1],
+                          sliding[j, 1:covered + 1], _state_views(nxt, j, 0, covered),
+                          tangent, _cell_views(cells, j, 0, covered), qz[j, 0:covered],
+                          x[0:covered], ddy_col[0:covered], behind, qscale, vsx, vsy0, spin,
+                          dt, ddx, mu_stick, mu_restick, mu_slide, k, da)
         fx += run[0]
         fy += run[1]
         mzx += run[2]
@@ -121,15 +133,14 @@ def eval_row_radial(j, ex, ey, sliding, nxt, tangent, k0, x, yj, qz, entry_j, fr
     wrk += ddx * fx
     power *= k / dt
     mz = mzx - yj * fx
-    outflow = clear_front(j, entry_j, k0, 0, (ex, ey), nxt, cells, outflow)
+    # the old state as the grid's n_x columns at ring phase 1 (cell n_x - 1 reads column 0)
+    outflow = clear_front(j, max(entry_j + 1, covered), 1, 0, (ex[:, :n_x], ey[:, :n_x]), nxt,
+                          cells, outflow)
     gyy_entry = 0.0
     if 0 <= entry_j < n_x:        # the entering bristle (part of a step) replaces the stored
         i = entry_j
-        s = i + k0
-        if s >= n_x:
-            s -= n_x
-        if nxt is not None:
-            outflow += ex[j, s] ** 2 + ey[j, s] ** 2
+        if nxt is not None and i >= covered:      # else counted by the run
+            outflow += ex[j, i + 1] ** 2 + ey[j, i + 1] ** 2
         qk = qz[j, i] * qscale
         if qk > 0.0:
             h, xm = entering_path(frac_j, dt, x[i], dxc)
@@ -186,10 +197,11 @@ def _cell_views(cells, j, lo, hi):
 
 
 @njit(cache=True, fastmath=FASTMATH, inline="always")
-def _radial_run(exs, eys, sls, new, tangent, cells, qs, xs, ds, qscale, vsx, vsy0, spin, dt,
-                ddx, mu_stick, mu_restick, mu_slide, k, da):
-    """One contiguous run of cells behind the entry cell, as 1-D views indexed from 0:
-    the old state ``exs, eys, sls``, the new one ``new`` (or None), the string's per-cell
+def _radial_run(exs, eys, sls, new, tangent, cells, qs, xs, ds, behind, qscale, vsx, vsy0,
+                spin, dt, ddx, mu_stick, mu_restick, mu_slide, k, da):
+    """One contiguous run of cells, as 1-D views indexed from 0, of which the first
+    ``behind`` are behind the entry cell (the rest are treated as out of contact): the
+    old state ``exs, eys, sls``, the new one ``new`` (or None), the string's per-cell
     outputs ``cells`` (or None), pressure ``qs`` [Pa], centres ``xs`` [m] and the base's
     move ``ds`` [m]. Returns the run's sums (F_x, F_y, sum x e_y, stick, loaded, power,
     work, outflow, stored, then G_xx, G_xy, x G_xy, G_yy, x G_yy, x^2 G_yy), all per
@@ -202,7 +214,7 @@ def _radial_run(exs, eys, sls, new, tangent, cells, qs, xs, ds, qscale, vsx, vsy
     gxx = gxy = gxy_x = gyy = gyy_x = gyy_xx = 0.0
     for t in range(qs.shape[0]):
         qk = qs[t] * qscale
-        inside = qk > 0.0
+        inside = (qk > 0.0) & (t < behind)
         eox = exs[t]
         eoy = eys[t]
         ddy = ds[t]

@@ -63,8 +63,9 @@ def ring_run(seg, k0, n_x, entry_j):
 
 
 @njit(cache=True, inline="always")
-def clear_front(j, entry_j, k0, k0_new, old, new, cells, outflow):
-    """Cells of row j in front of its entry cell carry no bristle in contact.
+def clear_front(j, first, k0, k0_new, old, new, cells, outflow):
+    """Cells ``first <= i < n_x`` of row j carry no bristle in contact (those in front of
+    its entry cell: first = entry + 1, or fewer where the caller cleared some itself).
 
     ``old = (ex, ey)`` the state before the step, read at ring phase k0; ``new = (ex,
     ey, sliding)`` the state written at ring phase k0_new (may be ``old``'s arrays, at
@@ -73,7 +74,7 @@ def clear_front(j, entry_j, k0, k0_new, old, new, cells, outflow):
     bristles cleared (with ``new`` only)."""
     ex, ey = old
     n_x = ex.shape[1]
-    for i in range(max(entry_j + 1, 0), n_x):
+    for i in range(max(first, 0), n_x):
         s = i + k0
         if s >= n_x:
             s -= n_x
