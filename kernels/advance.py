@@ -363,8 +363,9 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
             if lockstep:                # the sliding bristles of the block together
                 slide_sums[:] = 0.0
                 solve_gathered(count, scratch, d_slide, friction)
-                scatter_sliding(row_end, b1 - b0, k0, scratch, ex, ey, sliding, b0, x,
-                                d_slide, dt, slide_sums)
+                scatter_sliding(row_end, b1 - b0, k0, scratch, ex, ey, sliding, b0, x, y, qz,
+                                qscale, c_x, c_y, spin, 0.5 * dxc, d_slide, dt, k, c, friction,
+                                slide_sums)
             for j in range(b0, b1):
                 r = j - b0
                 fx, fy, mz = row_sums[r, 0], row_sums[r, 1], row_sums[r, 2]

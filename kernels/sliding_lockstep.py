@@ -194,10 +194,12 @@ def _passes(count, marked, e, q, v, lo, hi, h0, state, d, mu_s, mu_k, inv_vc, n)
     return done_passes
 
 
-W_ETX, W_ETY, W_ESX, W_ESY, W_E, W_Q, W_V, W_MU, W_LO, W_HI, W_H0, N_WORK = range(12)
-"""Rows of the float scratch of :func:`lockstep_scratch`: trial deflection [m], stuck
-stress [Pa], |e*| [Pa], pressure [Pa], sliding speed [m/s], mu [-], the speed's bracket
-and |e*| / D [m/s]."""
+W_E, W_Q, W_V, W_LO, W_HI, W_H0, N_WORK = range(7)
+"""Rows of the float scratch of :func:`lockstep_scratch`: |e*| [Pa], pressure [Pa],
+sliding speed [m/s], the speed's bracket and |e*| / D [m/s]. The trial deflection and
+stuck stress are not kept: :func:`scatter_sliding` computes them again from the old
+state, which the stick pass leaves in place for a sliding bristle (4 stores and loads
+fewer per sliding bristle)."""
 
 
 @njit(cache=True, inline="always")
@@ -220,20 +222,16 @@ def gather_sliding(count, scratch, marked, exs, eys, sls, qs, xs, s0, qscale, vs
                    spin, half_dx, dt, k, c):
     """Append the bristles of one contiguous run of cells of a row marked ``marked`` in
     ``sls`` (1-D views from 0; storage index ``s0 + t``) to ``scratch`` from position
-    ``count``, with their storage index, trial deflection e_t = e_old - V_s dt [m], stuck
-    stress e* = K e_t - C V_s [Pa], |e*| and pressure q [Pa]. Returns the new count; the
+    ``count``, with their storage index, |e*| [Pa] of the stuck stress e* = K e_t - C V_s
+    (trial deflection e_t = e_old - V_s dt) and pressure q [Pa]. Returns the new count; the
     caller keeps where each row's bristles end (for :func:`scatter_sliding`). (A branch
     per cell: along a row the sliding cells are few runs, well predicted.)"""
     work, where, _ = scratch
     for t in range(qs.shape[0]):
         if sls[t] != marked:
             continue
-        q, _, etx, ety, esx, esy = trial_stress(exs[t], eys[t], qs[t], xs[t], qscale, vsx,
-                                                c_y, spin, half_dx, dt, k, c)
-        work[W_ETX, count] = etx
-        work[W_ETY, count] = ety
-        work[W_ESX, count] = esx
-        work[W_ESY, count] = esy
+        q, _, _, _, esx, esy = trial_stress(exs[t], eys[t], qs[t], xs[t], qscale, vsx, c_y,
+                                            spin, half_dx, dt, k, c)
         work[W_E, count] = math.sqrt(esx * esx + esy * esy)
         work[W_Q, count] = q
         where[count] = s0 + t
@@ -245,8 +243,8 @@ def gather_sliding(count, scratch, marked, exs, eys, sls, qs, xs, s0, qscale, vs
 def solve_gathered(count, scratch, d, friction):
     """:func:`solve_marked` on the gathered bristles, padded to a multiple of
     :data:`LANES` (exponential law ``friction``, packed as in
-    :mod:`treadsim_kernels.layout`); the GENERAL ones by ``contact.sliding_speed``.
-    Leaves v in ``W_V`` and mu in ``W_MU``."""
+    :mod:`treadsim_kernels.layout`). Leaves v in ``W_V``; the GENERAL ones are marked
+    in the scratch's state for :func:`scatter_sliding`."""
     work, _, state = scratch
     padded = -(-count // LANES) * LANES
     for u in range(count):
@@ -258,27 +256,27 @@ def solve_gathered(count, scratch, d, friction):
     solve_marked(padded, count, work[W_E], work[W_Q], work[W_V], work[W_LO], work[W_HI],
                  work[W_H0], state, d, friction[1], friction[2], friction[3],
                  friction[4])
-    for u in range(count):
-        if state[u] == GENERAL:
-            v, mu = sliding_speed(work[W_ESX, u], work[W_ESY, u], d, d, work[W_Q, u],
-                                  friction)
-            work[W_V, u] = v
-            work[W_MU, u] = mu
 
 
 @njit(cache=True, inline="always")
-def scatter_sliding(row_end, rows, k0, scratch, ex, ey, sl, j0, x, d, dt, sums):
+def scatter_sliding(row_end, rows, k0, scratch, ex, ey, sl, j0, x, y, qz, qscale, c_x, c_y,
+                    spin, half_dx, d, dt, k, c, friction, sums):
     """Write the gathered bristles' update (``contact.update_bristle`` sliding branch) to
     the state ``ex``, ``ey``, ``sl`` (n_y, n_x) of rows ``j0 + row``, ``row < rows``, whose
     bristles end before ``row_end[row]`` in the gathered order (storage order; marked
     sliding), and set ``sums[row] = (F_x, F_y, sum x tau_y, power)`` per unit area of each
     row's bristles (added in the order gathered; rows without any are left as they are),
-    for cell centres ``x`` [m] (cell ``s - k0`` mod n_x of storage s, ring phase k0).
-    One index per bristle is stored (row ends per row, the cell from the phase): 0.97x
-    the time of storing row, storage and cell index (exponential law, one thread, 200 x 50
-    and 400 x 100, same process). ``mu q`` is ``|e*| - D v`` and ``D v + mu q``
-    is ``|e*|`` (the force balance the lockstep solve meets: one division per bristle,
-    not two), except for the GENERAL bristles (mu of ``sliding_speed``)."""
+    for cell centres ``x`` and row centres ``y`` [m] (cell ``s - k0`` mod n_x of storage
+    s, ring phase k0), pressure ``qz`` times ``qscale`` [Pa] and the step's slip field
+    (``c_x``, ``c_y``, ``spin``, ``half_dx``, as :func:`row_pieces.trial_stress`).
+
+    Each bristle's trial deflection and stuck stress are computed again from its old
+    deflection (still in ``ex``, ``ey``: the stick pass leaves a sliding bristle as it
+    was), with the arithmetic of :func:`gather_sliding`. One index per bristle is stored
+    (row ends per row, the cell from the phase). ``mu q`` is ``|e*| - D v`` and ``D v +
+    mu q`` is ``|e*|`` (the force balance the lockstep solve meets: one division per
+    bristle, not two), except for the GENERAL bristles, solved here by
+    ``contact.sliding_speed``."""
     work, where, state = scratch
     n_x = ex.shape[1]
     u = 0
@@ -286,21 +284,28 @@ def scatter_sliding(row_end, rows, k0, scratch, ex, ey, sl, j0, x, d, dt, sums):
         end = row_end[row]
         if u == end:
             continue
-        ex_j, ey_j, sl_j = ex[j0 + row], ey[j0 + row], sl[j0 + row]
+        j = j0 + row
+        ex_j, ey_j, sl_j, q_j = ex[j], ey[j], sl[j], qz[j]
+        vsx = c_x + spin * y[j]
         fx = fy = mz = power = 0.0
         while u < end:
-            esx, esy, e, v = work[W_ESX, u], work[W_ESY, u], work[W_E, u], work[W_V, u]
-            general = state[u] == GENERAL
-            m = work[W_MU, u] * work[W_Q, u] if general else e - d * v
             s = where[u]
-            ex_j[s], ey_j[s], tx, ty, pw = sliding_update(work[W_ETX, u], work[W_ETY, u],
-                                                          esx, esy, v, m,
-                                                          d * v + m if general else e, dt)
+            i = s - k0
+            i = i if i >= 0 else i + n_x
+            q, _, etx, ety, esx, esy = trial_stress(ex_j[s], ey_j[s], q_j[i], x[i], qscale,
+                                                    vsx, c_y, spin, half_dx, dt, k, c)
+            e, v = work[W_E, u], work[W_V, u]
+            m = e - d * v
+            den = e
+            if state[u] == GENERAL:         # ill-posed: the general solve, rarely
+                v, mu = sliding_speed(esx, esy, d, d, q, friction)
+                m = mu * q
+                den = d * v + m
+            ex_j[s], ey_j[s], tx, ty, pw = sliding_update(etx, ety, esx, esy, v, m, den, dt)
             sl_j[s] = 1
             fx += tx
             fy += ty
-            i = s - k0
-            mz += x[i if i >= 0 else i + n_x] * ty
+            mz += x[i] * ty
             power += pw
             u += 1
         sums[row, 0] = fx
