@@ -222,8 +222,9 @@ def gather_sliding(count, scratch, marked, exs, eys, sls, qs, xs, s0, qscale, vs
                    spin, half_dx, dt, k, c):
     """Append the bristles of one contiguous run of cells of a row marked ``marked`` in
     ``sls`` (1-D views from 0; storage index ``s0 + t``) to ``scratch`` from position
-    ``count``, with their storage index, |e*| [Pa] of the stuck stress e* = K e_t - C V_s
-    (trial deflection e_t = e_old - V_s dt) and pressure q [Pa]. Returns the new count; the
+    ``count``, with their storage index, |e*|^2 [Pa^2] of the stuck stress e* = K e_t -
+    C V_s (trial deflection e_t = e_old - V_s dt; :func:`solve_gathered` takes the
+    roots, in a vector loop) and pressure q [Pa]. Returns the new count; the
     caller keeps where each row's bristles end (for :func:`scatter_sliding`). (A branch
     per cell: along a row the sliding cells are few runs, well predicted.)"""
     work, where, _ = scratch
@@ -232,7 +233,7 @@ def gather_sliding(count, scratch, marked, exs, eys, sls, qs, xs, s0, qscale, vs
             continue
         q, _, _, _, esx, esy = trial_stress(exs[t], eys[t], qs[t], xs[t], qscale, vsx, c_y,
                                             spin, half_dx, dt, k, c)
-        work[W_E, count] = math.sqrt(esx * esx + esy * esy)
+        work[W_E, count] = esx * esx + esy * esy     # |e*|^2: rooted in solve_gathered
         work[W_Q, count] = q
         where[count] = s0 + t
         count += 1
@@ -253,6 +254,9 @@ def solve_gathered(count, scratch, d, friction):
         state[u] = CONVERGED
         work[W_E, u] = 1.0
         work[W_Q, u] = 1.0
+    e = work[W_E]
+    for u in range(padded):         # |e*| from the gathered squares (vector square roots)
+        e[u] = math.sqrt(e[u])
     solve_marked(padded, count, work[W_E], work[W_Q], work[W_V], work[W_LO], work[W_HI],
                  work[W_H0], state, d, friction[1], friction[2], friction[3],
                  friction[4])
