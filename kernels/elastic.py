@@ -243,13 +243,7 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     cur_s, nxt_s = np.zeros((n_y, width), np.uint8), np.zeros((n_y, width), np.uint8)
     _rotate((ex, ey, sliding), phase, (cur_x, cur_y, cur_s), 0)
     _wrap_column(cur_x, cur_y, cur_s, n_x)
-    qz_pad = np.zeros((n_y, width))
-    x_pad = np.empty(width)
-    for i in range(width):
-        x_pad[i] = x[i] if i < n_x else x[n_x - 1] + (i - n_x + 1) * params[P_DX]
-    for j in range(n_y):
-        for i in range(n_x):
-            qz_pad[j, i] = qz[j, i]
+    x_pad, qz_pad = _padded_grid(x, qz, params[P_DX], width)
     # no reference counts in the step loop (every array here outlives it)
     keep = (c_old, c_best, c_best_before, c, c_next, c_try, ddy_col, sums, tot, hrr, lin, cols,
             cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, qz_pad, x_pad)
@@ -383,6 +377,19 @@ def _store_tangent(hrr, cols, predictor):
 
 
 @njit(cache=True)
+def _padded_grid(x, qz, dxc, width):
+    """Cell centres (width,) [m] continued past the grid at the spacing dxc, and the
+    pressure (n_y, width) [Pa], zero past the grid (elastic_radial.PAD)."""
+    n_y, n_x = qz.shape
+    x_pad = np.empty(width)
+    for i in range(width):
+        x_pad[i] = x[i] if i < n_x else x[n_x - 1] + (i - n_x + 1) * dxc
+    qz_pad = np.zeros((n_y, width))
+    qz_pad[:, :n_x] = qz
+    return x_pad, qz_pad
+
+
+@njit(cache=True)
 def _wrap_column(ex, ey, sliding, n_x):
     """Column n_x := column 0 (the bristle leaving cell 0) of a padded state."""
     for j in range(ex.shape[0]):
@@ -393,8 +400,8 @@ def _wrap_column(ex, ey, sliding, n_x):
 def _rotate(src, src_phase, dst, dst_phase):
     """The state ``src = (ex, ey, sliding)``, cell i at storage (i + src_phase) mod n_x,
     into ``dst`` with cell i at (i + dst_phase) mod n_x."""
-    for a, b in ((src[0], dst[0]), (src[1], dst[1])):
-        _rotate_array(a, src_phase, b, dst_phase)
+    _rotate_array(src[0], src_phase, dst[0], dst_phase)
+    _rotate_array(src[1], src_phase, dst[1], dst_phase)
     _rotate_array(src[2], src_phase, dst[2], dst_phase)
 
 
