@@ -14,6 +14,23 @@ happened to lie next to each other in memory, and the forces depended on where t
 put them (docs/physics.md, "Repeatability"). The loop therefore runs over 1-D views of
 each contiguous run, indexed from 0: the test compares the exact ranges, and distinct
 arrays always pass it.
+
+No reference counting (``_nrt=False``): the row makes a dozen views and tuples of views,
+and Numba calls NRT's incref and decref for each even when the array has no owner
+(:mod:`treadsim_kernels.borrow`), ~30 calls per row; the function allocates nothing and
+no view outlives the call, so the counts have nothing to protect (the caller holds every
+array). Without them: 0.89-0.92x the time of an elastic step (200 x 50 and 400 x 100,
+transient and steady, one thread, same process), bits unchanged.
+
+Cost of an evaluation on this machine's CPU (AMD Zen 5): the loop is bound by the
+latency of its square root and division, not by its instruction count (removing four
+vector instructions per 8 cells changed nothing measurable). The Newton-sums pass
+therefore divides by ``|e_t|^2`` beside the square root (``r = mu q |e_t| / (K
+|e_t|^2)``, ``a = r / |e_t|^2``) instead of by ``|e_t|`` after it: 0.94x the time of a
+transient step; the full pass keeps ``1 / |e_t|`` (the same change there: no gain).
+Exact for ``|e_t|^2 >= 1e-300 m^2``; below it (only where ``mu q / K < 1e-150 m``)
+the Newton sums of a sliding bristle are off, which can cost an iteration but not
+accuracy: the committed state and the convergence test come from the full pass.
 """
 
 import math
@@ -70,7 +87,7 @@ AVX-512; a multiple of 4 and 2 too)."""
 __all__ = ["PAD", "eval_row_radial"]
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, _nrt=False)
 def eval_row_radial(j, n_x, ex, ey, sliding, nxt, tangent, x, yj, qz, entry_j, frac_j, a_j,
                     params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, cells,
                     sums):
@@ -226,10 +243,15 @@ def _radial_run(exs, eys, sls, new, tangent, cells, qs, xs, ds, behind, qscale, 
         over = e2 > bound * bound
         slides = inside & over          # & not ``and``: a branch would stop vectorising
         emag = math.sqrt(e2)
-        inv_e = 1.0 / max(emag, 1e-300)   # used when sliding: |e_t| > mu q / K > 0
         lim = mu_slide * qk
-        r = lim * inv_e if slides else (1.0 if inside else 0.0)
-        a = r * inv_e * inv_e if slides else 0.0   # G / K = r I - a e_t e_t^T
+        if new is None:     # Newton sums alone: 1 / |e_t|^2 beside the root, not after it
+            inv_e2 = 1.0 / max(e2, 1e-300)
+            r = lim * (emag * inv_e2) if slides else (1.0 if inside else 0.0)
+            a = r * inv_e2 if slides else 0.0       # G / K = r I - a e_t e_t^T
+        else:
+            inv_e = 1.0 / max(emag, 1e-300)   # used when sliding: |e_t| > mu q / K > 0
+            r = lim * inv_e if slides else (1.0 if inside else 0.0)
+            a = r * inv_e * inv_e if slides else 0.0
         enx = etx * r
         eny = ety * r
         fx += enx
