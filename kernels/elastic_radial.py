@@ -17,16 +17,20 @@ arrays always pass it.
 
 No reference counting (``_nrt=False``): the row makes a dozen views and tuples of views,
 and Numba calls NRT's incref and decref for each even when the array has no owner
-(:mod:`treadsim_kernels.borrow`), ~30 calls per row; the function allocates nothing and
-no view outlives the call, so the counts have nothing to protect (the caller holds every
-array). Without them: 0.89-0.92x the time of an elastic step (200 x 50 and 400 x 100,
-transient and steady, one thread, same process), bits unchanged.
+(:mod:`treadsim_kernels.borrow`): 68 call sites more in the compiled row; the function
+allocates nothing and no view outlives the call, so the counts have nothing to protect
+(the caller holds every array). Without them: 0.89-0.92x the time of an elastic step
+(200 x 50 and 400 x 100, transient and steady, one thread, same process), bits
+unchanged.
 
-Cost of an evaluation on this machine's CPU (AMD Zen 5): the loop is bound by the
-latency of its square root and division, not by its instruction count (removing four
-vector instructions per 8 cells changed nothing measurable). The Newton-sums pass
-therefore divides by ``|e_t|^2`` beside the square root (``r = mu q |e_t| / (K
-|e_t|^2)``, ``a = r / |e_t|^2``) instead of by ``|e_t|`` after it: 0.94x the time of a
+Cost of an evaluation on this machine's CPU (AMD Zen 5, AVX-512), measured on rows of
+200 cells: an evaluation takes 0.75-1.2 ns per cell, and neither its square root and
+division nor its instruction count is what bounds it (without the square root and the
+division it takes 0.76-0.78x the time; four vector instructions fewer per 8 cells changed
+nothing measurable; the two passes of a step fused into one loop took 1.16x the time of
+the two). What helped is taking the division off the square root's path in the
+Newton-sums pass: it divides by ``|e_t|^2`` beside the root (``r = mu q |e_t| / (K
+|e_t|^2)``, ``a = r / |e_t|^2``) instead of by ``|e_t|`` after it, 0.94x the time of a
 transient step; the full pass keeps ``1 / |e_t|`` (the same change there: no gain).
 Exact for ``|e_t|^2 >= 1e-300 m^2``; below it (only where ``mu q / K < 1e-150 m``)
 the Newton sums of a sliding bristle are off, which can cost an iteration but not
