@@ -36,6 +36,7 @@ from numba import njit, prange
 
 from .advance import PARALLEL_MIN_CELLS, SOLVE
 from .advance import _isotropic_stick_pass as isotropic_stick_pass
+from .borrow import borrowed, hold
 from .contact import sliding_speed, update_bristle
 from .layout import (
     D_CX,
@@ -248,7 +249,14 @@ def _row_isotropic(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, par
        (every heating raises every mode, and the slowest, tau >= a pass, does not decay
        to 0 within one), so its modes are all 0 and stay so: skipped.
 
-    The sums may be reassociated (results differ from :func:`_row` by rounding)."""
+    The sums may be reassociated (results differ from :func:`_row` by rounding).
+
+    The row's arrays are borrowed (:mod:`treadsim_kernels.borrow`): the views each step
+    makes of them (six per run of cells) counted references with atomic instructions,
+    a fifth of the kernel's time in a profile (200 x 50, one thread); without them
+    0.89x the time (same process); the loops compile differently, so results moved by
+    rounding (forces 2.5e-16, heat states 5.5e-16, deflections 2.4e-16 of their largest
+    values on the benchmark problem), flags equal."""
     n_x = ex.shape[1]
     k, c, dxc, da = params[P_KY], params[P_CY], params[P_DX], params[P_DA]
     mu_stick, mu_restick = params[P_MU_STICK], params[P_MU_RESTICK]
@@ -260,6 +268,16 @@ def _row_isotropic(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, par
     decay, gain = np.empty(n_modes), np.empty(n_modes)
     decay_in, gain_in = np.empty(n_modes), np.empty(n_modes)
     law = np.empty(friction.shape[0])
+    # no reference counts in the step loop (every array here outlives it; see the docstring)
+    keep = (decay, gain, decay_in, gain_in, law)
+    decay, gain, decay_in, gain_in = borrowed(decay), borrowed(gain), borrowed(decay_in), \
+        borrowed(gain_in)
+    law = borrowed(law)
+    ex, ey, sliding, z, qz, x = borrowed(ex), borrowed(ey), borrowed(sliding), borrowed(z), \
+        borrowed(qz), borrowed(x)
+    tau, weight, friction, drive = borrowed(tau), borrowed(weight), borrowed(friction), \
+        borrowed(drive)
+    row_out, row_tout, cell_power = borrowed(row_out), borrowed(row_tout), borrowed(cell_power)
     record = cell_power.shape[0] > 0
     slowest = 0                        # the mode of the longest time constant
     for m in range(n_modes):
@@ -404,6 +422,7 @@ def _row_isotropic(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, par
         row_tout[n, j, TO_T_AREA] = t_area * da
         row_tout[n, j, TO_HEAT_RUBBER] = heat * da
         row_tout[n, j, TO_HEAT_SURFACE] = heat_out * da
+    hold(keep)
 
 
 @njit(cache=True, inline="always", error_model="numpy",

@@ -12,10 +12,11 @@ Use it only inside a kernel, for arrays the caller keeps alive for the whole cal
 borrowed array does not keep its memory alive and must not be returned.
 """
 
+from numba import njit
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["borrowed"]
+__all__ = ["borrowed", "hold"]
 
 
 @intrinsic
@@ -33,3 +34,10 @@ def borrowed(typingctx, arr):
         return view._getvalue()
 
     return arr(arr), codegen
+
+
+@njit(cache=True)
+def hold(arrays):
+    """A use of ``arrays`` (a tuple of the owners of borrowed arrays) at the end of a
+    function: the owners stay alive, and their memory with them, until here."""
+    return len(arrays)

@@ -61,7 +61,7 @@ import math
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from .borrow import borrowed
+from .borrow import borrowed, hold
 from .carcass_newton import (
     GXY_COL,
     K_COL,
@@ -302,13 +302,7 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     # into the caller's arrays at the ring phase the steps left (cell i at i + phase + n)
     _rotate((cur_x[:, :n_x], cur_y[:, :n_x], cur_s[:, :n_x]), 0, (ex, ey, sliding),
             (phase + drive.shape[0]) % n_x)
-    _hold(keep)
-
-
-@njit(cache=True)
-def _hold(arrays):
-    """A use of ``arrays`` after the step loop (their borrowed copies need them alive)."""
-    return len(arrays)
+    hold(keep)
 
 
 @njit(cache=True, inline="always")
