@@ -41,14 +41,19 @@ def catches(pid: int, signum: int) -> bool:
 
 @pytest.fixture(scope="module")
 def scenario(tmp_path_factory) -> Path:
-    """Compound A on the flat road, three slip angles on a 2000 x 200 grid, after one
-    whole run of compound A as shipped.
+    """Compound A on the flat road, one slip angle on a 2400 x 400 grid, after one whole
+    run of compound A as shipped.
 
     The run puts the rigid coulomb kernel the command calls in the cache (on a fresh cache
     the command compiles it in a child and says so on stderr first: that status line is
-    not what these cases are about). The fine grid makes the first point take seconds
-    (8e8 bristle updates), so that the latest delay still lands before any point is
-    solved (compound A as shipped solves its first points within 1.5 s)."""
+    not what these cases are about). The fine grid makes the point take seconds (2.3e9
+    bristle updates: `treadsim run` solved it in 3.5 s on one thread here, 5.5 s in
+    all), so that the latest delay still lands before it is solved; and
+    stays under the run-time estimate's notice (10 s at the estimate's rates), which
+    would be a second line on stderr. Three slip angles on 2000 x 200 (8e8 updates each)
+    stopped being enough once the kernel passed 1 G/s: in a clean-clone run of
+    2026-12-25 the first of them was solved before the 1.5 s signal.
+    """
     from treadsim.validation.builders import scenario_text, steady_test
 
     folder = tmp_path_factory.mktemp("start-up")
@@ -56,8 +61,8 @@ def scenario(tmp_path_factory) -> Path:
                     "--no-plots", "--no-progress"], capture_output=True, check=True,
                    timeout=900)
     fine = folder / "fine.toml"
-    fine.write_text(scenario_text(2000, steady_test(slip_angle='["2 deg", "5 deg", "9 deg"]'),
-                                  ny=200), encoding="utf-8")
+    fine.write_text(scenario_text(2400, steady_test(slip_angle='["5 deg"]'), ny=400),
+                    encoding="utf-8")
     return fine
 
 
