@@ -14,7 +14,9 @@ Arguments of :func:`advance_rigid` (all float64 unless noted):
   x           (n_x,)      cell centres [m]
   y           (n_y,)      row centres [m]
   qz          (n_y, n_x)  vertical pressure [Pa]; 0 outside the contact
-  entry       (n_y,)      int64, cell where bristles of the row enter the contact
+  entry       (n_y,)      int64, cell where bristles of the row enter the contact (-1:
+                          the row has none in contact; n_x or more: none enters, all n_x
+                          cells are behind the entry, as in the NumPy twin)
   entry_frac  (n_y,)      share of a step the entering bristle travels in the contact
   params      (N_PARAMS,) see layout
   friction    (>= 2,)     packed friction law, see layout
@@ -225,7 +227,7 @@ def _advance_row_coulomb(j, ex, ey, sliding, phase, x, yj, qz, entry_j, frac_j, 
         mz -= yj * fx
         power *= k / dt
         clear_front(j, entry_j + 1, k0, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
-        if entry_j >= 0:                # the entering bristle: part of a step
+        if 0 <= entry_j < n_x:      # the entering bristle: part of a step
             i = entry_j
             s = (i + k0) % n_x
             q = qz[j, i] * drive[n, D_QSCALE]
@@ -380,7 +382,7 @@ def _advance_rows_isotropic(j0, j1, ex, ey, sliding, phase, x, y, qz, entry, ent
                 mz -= yj * fx
                 entry_j = entry[j]
                 clear_front(j, entry_j + 1, k0, k0, (ex, ey), (ex, ey, sliding), None, 0.0)
-                if entry_j >= 0:        # the entering bristle: general update, part step
+                if 0 <= entry_j < n_x:  # the entering bristle: general update, part step
                     i = entry_j
                     s = (i + k0) % n_x
                     q = qz[j, i] * qscale

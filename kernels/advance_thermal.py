@@ -373,7 +373,7 @@ def _row_isotropic(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, par
                 s -= n_x
             for m in range(n_modes):
                 z_j[s, m] = 0.0
-        if entry_j >= 0:                # the entering bristle: general update, part step
+        if 0 <= entry_j < n_x:      # the entering bristle: general update, part step
             i = entry_j
             s = (i + k0) % n_x
             q = q_j[i] * qscale

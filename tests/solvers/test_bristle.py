@@ -98,6 +98,28 @@ def test_kernel_equals_numpy_twin(law, anisotropic, ellipse, damped):
     assert 0 < out_np[:, L.O_STICK_AREA].sum() < out_np[:, L.O_LOADED_AREA].sum()
 
 
+@pytest.mark.parametrize("law", ["coulomb", "exponential"])
+@pytest.mark.parametrize("anisotropic,damped", [(False, False), (False, True), (True, False)])
+def test_entry_past_the_last_cell_is_no_entering_bristle(law, anisotropic, damped):
+    """An entry index at or past n_x (a row whose n_x cells are all behind its entry: no
+    bristle enters this step) read as the NumPy twin and the elastic kernel read it, by
+    every row loop of the kernel (coulomb radial return, isotropic lockstep, general):
+    no pressure read past the row, forces and state equal to the twin's. (The grid
+    builder never makes such an entry; the kernels are public.)"""
+    inp = kernel_inputs(law, anisotropic, ellipse=False, damped=damped)
+    n_y, n_x = inp["shape"]
+    inp["entry"] = inp["entry"].copy()
+    inp["entry"][[1, 3]] = n_x, n_x + 2
+    out_nb, ex_nb, ey_nb, sl_nb = run(advance_rigid, inp)
+    out_np, ex_np, ey_np, sl_np = run(advance_rigid_numpy, inp)
+    scale = np.abs(out_np).max(axis=0) + 1e-300
+    np.testing.assert_allclose(out_nb / scale, out_np / scale, rtol=0, atol=1e-12)
+    scale_e = 1e-11 * max(np.abs(ex_np).max(), np.abs(ey_np).max())
+    np.testing.assert_allclose(ex_nb, ex_np, rtol=0, atol=scale_e)
+    np.testing.assert_allclose(ey_nb, ey_np, rtol=0, atol=scale_e)
+    np.testing.assert_array_equal(sl_nb, sl_np)
+
+
 @pytest.mark.parametrize("d", [(2.0e6, 2.0e6), (1.2e6, 3.5e6)])
 def test_sliding_bristle_obeys_the_friction_law(d):
     """A sliding tip: stress balance tau = e* + D w, |tau| = mu(v) q_z with the exponential

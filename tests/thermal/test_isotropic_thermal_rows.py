@@ -31,8 +31,25 @@ def isotropic(law: str) -> dict:
 @pytest.mark.parametrize("wlf, pressure", [(True, True), (True, False), (False, False)])
 @pytest.mark.parametrize("law", SHIFTED_LAWS)
 def test_isotropic_rows_equal_the_numpy_twin(law, wlf, pressure):
-    inp = isotropic(law)
-    th = thermal_scalars(wlf, pressure)
+    assert_equals_twin(isotropic(law), thermal_scalars(wlf, pressure))
+
+
+@pytest.mark.parametrize("rows", ["isotropic", "general"])
+def test_entry_past_the_last_cell_is_no_entering_bristle(rows):
+    """An entry index at or past n_x (all n_x cells of the row behind it: no bristle
+    enters this step) read as the NumPy twin reads it, by the isotropic and the general
+    rows: no pressure read past the row. (The grid builder never makes such an entry;
+    the kernel is public.)"""
+    inp = isotropic("exponential") if rows == "isotropic" else kernel_inputs("exponential")
+    n_x = inp["shape"][1]
+    entry = inp["entry"].copy()
+    entry[[1, 3]] = n_x, n_x + 2
+    assert_equals_twin(dict(inp, entry=entry), thermal_scalars(True, True))
+
+
+def assert_equals_twin(inp: dict, th: np.ndarray) -> None:
+    """The kernel on ``inp`` and ``th`` equals the NumPy twin to rounding (forces,
+    thermal totals, deflections, flags, heat states)."""
     out_nb, tout_nb, ex_nb, ey_nb, sl_nb, z_nb = run_thermal(advance_rigid_thermal, inp, th)
     out_np, tout_np, ex_np, ey_np, sl_np, z_np = run_thermal(advance_rigid_thermal_numpy,
                                                              inp, th)
