@@ -37,9 +37,10 @@ per step).
   carcass         (N_CARCASS,)     carcass modes, tolerance and iteration limit
   cstate          (3 + n_x,)       [u, v, psi, w_0 ..], updated in place
   predictor       (N_PRED, 3 + n_x) carcass predictor and tangent, updated in place
-                                   (:func:`new_predictor`): rows PRED_BEST and PRED_BEFORE
-                                   (the Newton-corrected carcass of the last step and of
-                                   the one before), row PRED_INFO [steps taken (0: none),
+                                   (:func:`new_predictor`): rows PRED_BEST, PRED_BEFORE
+                                   and PRED_BEFORE2 (the Newton-corrected carcass of the
+                                   last step and of the two before), row PRED_INFO [steps
+                                   taken (0: none),
                                    iterations of the last step, steps since the tangent
                                    was evaluated, 0 ..], rows PRED_H the tangent H of the
                                    rigid modes, rows PRED_COLS the string's column
@@ -142,11 +143,44 @@ TANGENT_REFRESH_STEPS = 8
 """A step accepted at its predictor keeps the tangent of an earlier evaluation (a chord
 step, ``docs/physics.md``) for at most this many steps in a row."""
 
-PRED_BEST, PRED_BEFORE, PRED_INFO, PRED_H, PRED_COLS, N_PRED = 0, 1, 2, 3, 5, 8
+TRANSIENT_CHORD_STEPS = 2
+"""A step after one that took two iterations (a transient) takes its first Newton step
+with the tangent of an earlier evaluation (a chord step) for at most this many steps in
+a row, then evaluates it afresh (``docs/physics.md``, predictor and tangent)."""
+
+PRED_BEST, PRED_BEFORE, PRED_INFO, PRED_H, PRED_COLS, PRED_BEFORE2, N_PRED = \
+    0, 1, 2, 3, 5, 8, 9
 """Rows of ``predictor``: PRED_INFO holds [steps taken, iterations of the last step,
 steps since the tangent was evaluated]; PRED_H and PRED_H + 1 the packed H of the rigid
 modes (three entries each, ``carcass_newton.H_UU`` ..); PRED_COLS + m the string's
-column tangents (``carcass_newton.GXY_COL``, ``K_COL``, ``P_COL``) over the n_x columns."""
+column tangents (``carcass_newton.GXY_COL``, ``K_COL``, ``P_COL``) over the n_x columns;
+PRED_BEFORE2 the corrected carcass two steps before the last."""
+
+
+@njit(cache=True)
+def predict(taken, best, before, before2, c):
+    """The carcass predicted for the next step into ``c``, from the Newton-corrected
+    carcass of the last three steps ``best``, ``before``, ``before2`` (``taken`` steps so
+    far): extrapolated by the parabola through the three (``docs/physics.md``), by the
+    line through two after one step, ``best`` itself before any."""
+    for i in range(c.shape[0]):
+        if taken >= 2:
+            c[i] = before2[i] + 3.0 * (best[i] - before[i])
+        elif taken == 1:
+            c[i] = best[i] + (best[i] - before[i])
+        else:
+            c[i] = best[i]
+
+
+@njit(cache=True)
+def fresh_tangent(first, prev_iters, tangent_age):
+    """Whether a step's first evaluation takes the tangent afresh (else its first Newton
+    step is a chord step with the last one): at the first step of a computation, after a
+    step that took three iterations or more, and when the kept tangent is
+    :data:`TRANSIENT_CHORD_STEPS` steps old after a step of two iterations (a transient),
+    :data:`TANGENT_REFRESH_STEPS` after one accepted at its predictor."""
+    limit = TRANSIENT_CHORD_STEPS if prev_iters >= 2 else TANGENT_REFRESH_STEPS
+    return first or prev_iters >= 3 or tangent_age >= limit
 
 
 def new_predictor(n_x):
@@ -225,6 +259,7 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     # the Newton-corrected estimate of c_old (predictor) and the same one step before
     c_best = predictor[PRED_BEST].copy() if history else cstate.copy()
     c_best_before = predictor[PRED_BEFORE].copy() if history else cstate.copy()
+    c_best_before2 = predictor[PRED_BEFORE2].copy() if history else cstate.copy()
     c = np.empty(n_c)               # accepted iterate
     c_next = np.empty(n_c)          # Newton proposal from c
     c_try = np.empty(n_c)
@@ -245,9 +280,10 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     _wrap_column(cur_x, cur_y, cur_s, n_x)
     x_pad, qz_pad = _padded_grid(x, qz, params[P_DX], width)
     # no reference counts in the step loop (every array here outlives it)
-    keep = (c_old, c_best, c_best_before, c, c_next, c_try, ddy_col, sums, tot, hrr, lin, cols,
-            cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, qz_pad, x_pad)
+    keep = (c_old, c_best, c_best_before, c_best_before2, c, c_next, c_try, ddy_col, sums, tot,
+            hrr, lin, cols, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, qz_pad, x_pad)
     c_old, c_best, c_best_before = borrowed(c_old), borrowed(c_best), borrowed(c_best_before)
+    c_best_before2 = borrowed(c_best_before2)
     c, c_next, c_try, ddy_col = borrowed(c), borrowed(c_next), borrowed(c_try), borrowed(ddy_col)
     sums, tot, hrr, lin, cols = borrowed(sums), borrowed(tot), borrowed(hrr), borrowed(lin), \
         borrowed(cols)
@@ -266,18 +302,16 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     if history:                     # the tangent a chord step of the next step may keep
         _load_tangent(predictor, hrr, cols)
     k0 = 1 % n_x
+    taken = int(predictor[PRED_INFO, 0])
     for n in range(drive.shape[0]):
-        g = 1.0 if n > 0 or history else 0.0
-        for i in range(n_c):
-            c[i] = c_best[i] + g * (c_best[i] - c_best_before[i])
+        predict(taken + n, c_best, c_best_before, c_best_before2, c)
         args = (cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, x_pad, qz_pad, entry,
                 entry_frac,
                 row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
                 use_w, cell_g, cell_qy, sums, tot, hrr, cols, ddy_col, carcass)
-        # a predictor that rarely converges at once needs the Newton sums alone; one
-        # accepted at once keeps the tangent it was proposed with (refreshed now and then)
-        fresh = (n == 0 and not history) or prev_iters >= 2 \
-            or tangent_age >= TANGENT_REFRESH_STEPS
+        # a predictor that rarely converges at once needs the Newton sums alone; a step
+        # keeps the tangent of an earlier one for a while (refreshed now and then)
+        fresh = fresh_tangent(n == 0 and not history, prev_iters, tangent_age)
         iters = _newton(parallel, c, c_next, c_try, c_old, fast and prev_iters >= 2, fresh, tol,
                         max_iter, args, tot, hrr, lin, x, y, cell_g, cell_qy, cols, carcass,
                         ratio, params[P_DX], drive[n, D_DT], use_w)
@@ -289,12 +323,14 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
         cur_s, nxt_s = nxt_s, cur_s
         _wrap_column(cur_x, cur_y, cur_s, n_x)
         _copy(c, c_old)
+        _copy(c_best_before, c_best_before2)
         _copy(c_best, c_best_before)
         _copy(c_next if iters <= max_iter else c, c_best)
         _write_outputs(n, c, iters, tot, out, eout)
     _copy(c_old, cstate)
     _copy(c_best, predictor[PRED_BEST])
     _copy(c_best_before, predictor[PRED_BEFORE])
+    _copy(c_best_before2, predictor[PRED_BEFORE2])
     predictor[PRED_INFO, 0] += drive.shape[0]
     predictor[PRED_INFO, 1] = prev_iters
     predictor[PRED_INFO, 2] = tangent_age
@@ -546,6 +582,10 @@ def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padde
                   (nxt_x[:, :n_x], nxt_y[:, :n_x], nxt_s[:, :n_x]), k0, x, yj, qz, entry_j,
                   entry_frac[j], a_j, params, friction, drive, n, ddx, ddy_col,
                   ddy_entry, (cell_g, cell_qy), sums)
+    elif lean and not with_tangent:     # F and M_z alone (a chord step follows)
+        _radial(j, n_x, cur_x, cur_y, cur_s, None, None, x_pad, yj, qz_pad, entry_j,
+                entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin,
+                ddy_entry, use_w, cell_g, cell_qy, sums)
     elif lean:              # Newton sums only: no new state, no output sums
         _radial(j, n_x, cur_x, cur_y, cur_s, None, sums, x_pad, yj, qz_pad, entry_j,
                 entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin,

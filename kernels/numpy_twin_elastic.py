@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .elastic import N_PRED, PRED_COLS, PRED_H, TANGENT_REFRESH_STEPS
+from .elastic import N_PRED, PRED_COLS, PRED_H, fresh_tangent, predict
 from .layout import (
     C_DPSI,
     C_DX,
@@ -121,9 +121,11 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
                           cell_g, cell_qy, out, eout):
     """Twin of the elastic kernel, same arguments; the scratch arrays ``cell_g`` and
     ``cell_qy`` are unused. ``predictor`` (N_PRED, 3 + n_x) as the kernel's
-    (``elastic.new_predictor``): rows 0 and 1 the corrected carcass of the last step and
-    of the one before, row 2 [steps taken, iterations of the last step, steps since the
-    tangent was evaluated], then the tangent kept for chord steps; zeros start afresh."""
+    (``elastic.new_predictor``): rows 0, 1 and 8 the corrected carcass of the last step
+    and of the two before, row 2 [steps taken, iterations of the last step, steps since
+    the tangent was evaluated], then the tangent kept for chord steps; zeros start
+    afresh. The predictor and when the tangent is taken afresh are the kernel's
+    (``elastic.predict``, ``elastic.fresh_tangent``)."""
     n_y, n_x = ex.shape
     kx, ky, cx, cy = params[P_KX], params[P_KY], params[P_CX], params[P_CY]
     dxc, da = params[P_DX], params[P_DA]
@@ -153,6 +155,8 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
     history = predictor[2, 0] > 0.0
     c_best = predictor[0].copy() if history else cstate.copy()
     c_best_before = predictor[1].copy() if history else cstate.copy()
+    c_best_before2 = predictor[8].copy() if history else cstate.copy()
+    taken = int(predictor[2, 0])
     iters = int(predictor[2, 1]) if history else 1
     # the last evaluation with the tangent (H and the string's column tangents), steps since
     tangent_ev, tangent_age = (_load_tangent(predictor), int(predictor[2, 2])) if history \
@@ -234,9 +238,9 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
                     abs(c_next[S_PSI] - c[S_PSI]) * dxc * n_x)
             return max(d, float(np.max(np.abs(c_next[S_W:] - c[S_W:])))) if use_w else d
 
-        g = 1.0 if n > 0 or history else 0.0      # predictor, as the kernel
-        c = c_best + g * (c_best - c_best_before)
-        fresh = (n == 0 and not history) or iters >= 2 or tangent_age >= TANGENT_REFRESH_STEPS
+        c = np.empty_like(c_best)                 # predictor and tangent policy: the kernel's
+        predict(taken + n, c_best, c_best_before, c_best_before2, c)
+        fresh = fresh_tangent(n == 0 and not history, iters, tangent_age)
         ev = evaluate(c)
         if fresh:                      # else the tangent of an earlier evaluation (chord)
             tangent_ev = ev            # the first trial keeps the predictor's tangent
@@ -267,6 +271,7 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
         ex[rows_i, k[None, :]] = enx
         ey[rows_i, k[None, :]] = eny
         sliding[rows_i, k[None, :]] = slide.astype(np.uint8)
+        c_best_before2 = c_best_before
         c_best_before = c_best
         c_best = c_next if iters <= max_iter else c
         cstate[:] = c
@@ -283,7 +288,7 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
         eout[n, E_STORED] = np.sum(0.5 * (kx * enx**2 + ky * eny**2)) * da
         eout[n, E_OUTFLOW] = outflow
         eout[n, E_CARCASS_WORK] = np.sum(tx * ddx + ty * ddy) * da
-    predictor[0], predictor[1] = c_best, c_best_before
+    predictor[0], predictor[1], predictor[8] = c_best, c_best_before, c_best_before2
     predictor[2, 0] += drive.shape[0]
     predictor[2, 1] = iters
     predictor[2, 2] = tangent_age
