@@ -19,7 +19,8 @@ from numpy.testing import assert_array_equal
 
 import treadsim
 from treadsim.hdf5 import FORMAT_VERSION, format_version
-from treadsim.result import ContactFields, TestKind
+from treadsim.result import ContactFields
+from treadsim.result import TestKind as Kind  # not "Test*" at module level: pytest would collect it
 
 SCENARIOS = Path(__file__).parents[2] / "scenarios"
 OLD_FILE = Path(__file__).with_name("data") / "lat100_small.h5"
@@ -98,7 +99,7 @@ def _transient_with_fields(result):
     cells = np.arange(n_y * n_x, dtype=float).reshape(1, n_y, n_x)
     fields = ContactFields(x=x, y=y, ex=cells, ey=-cells, stick=cells > 3, qz=cells * 1e5,
                            vsx=cells, vsy=cells, limit=cells + 1)
-    return dataclasses.replace(t, name="step", kind=TestKind.TRANSIENT, swept=(),
+    return dataclasses.replace(t, name="step", kind=Kind.TRANSIENT, swept=(),
                                distance=np.array([0.0, 1e-3, 2e-3]),
                                time=np.array([0.0, 1e-3, 2e-3]) / 1.03, fields=fields,
                                **{k: v for k, v in pick.items()
