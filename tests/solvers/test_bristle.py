@@ -83,7 +83,14 @@ def run(fn, inp, phase: int = 5):
 def test_kernel_equals_numpy_twin(law, anisotropic, ellipse, damped):
     """Every row loop of the kernel (coulomb radial return, isotropic, general) against
     the NumPy twin, which has one general loop."""
-    inp = kernel_inputs(law, anisotropic, ellipse, damped=damped)
+    out_np = assert_equals_twin(kernel_inputs(law, anisotropic, ellipse, damped=damped))
+    # the inputs exercise both states: some bristles stick, some slide, on every law
+    assert 0 < out_np[:, L.O_STICK_AREA].sum() < out_np[:, L.O_LOADED_AREA].sum()
+
+
+def assert_equals_twin(inp: dict) -> np.ndarray:
+    """The kernel on ``inp`` equals the NumPy twin (forces, deflections, flags); returns
+    the twin's outputs."""
     out_nb, ex_nb, ey_nb, sl_nb = run(advance_rigid, inp)
     out_np, ex_np, ey_np, sl_np = run(advance_rigid_numpy, inp)
     scale = np.abs(out_np).max(axis=0) + 1e-300
@@ -94,8 +101,7 @@ def test_kernel_equals_numpy_twin(law, anisotropic, ellipse, damped):
     np.testing.assert_allclose(ex_nb, ex_np, rtol=0, atol=scale_e)
     np.testing.assert_allclose(ey_nb, ey_np, rtol=0, atol=scale_e)
     np.testing.assert_array_equal(sl_nb, sl_np)
-    # the inputs exercise both states: some bristles stick, some slide, on every law
-    assert 0 < out_np[:, L.O_STICK_AREA].sum() < out_np[:, L.O_LOADED_AREA].sum()
+    return out_np
 
 
 @pytest.mark.parametrize("law", ["coulomb", "exponential"])
@@ -110,14 +116,7 @@ def test_entry_past_the_last_cell_is_no_entering_bristle(law, anisotropic, dampe
     n_y, n_x = inp["shape"]
     inp["entry"] = inp["entry"].copy()
     inp["entry"][[1, 3]] = n_x, n_x + 2
-    out_nb, ex_nb, ey_nb, sl_nb = run(advance_rigid, inp)
-    out_np, ex_np, ey_np, sl_np = run(advance_rigid_numpy, inp)
-    scale = np.abs(out_np).max(axis=0) + 1e-300
-    np.testing.assert_allclose(out_nb / scale, out_np / scale, rtol=0, atol=1e-12)
-    scale_e = 1e-11 * max(np.abs(ex_np).max(), np.abs(ey_np).max())
-    np.testing.assert_allclose(ex_nb, ex_np, rtol=0, atol=scale_e)
-    np.testing.assert_allclose(ey_nb, ey_np, rtol=0, atol=scale_e)
-    np.testing.assert_array_equal(sl_nb, sl_np)
+    assert_equals_twin(inp)
 
 
 @pytest.mark.parametrize("d", [(2.0e6, 2.0e6), (1.2e6, 3.5e6)])
