@@ -50,9 +50,11 @@ kernel), the kernel of one row loop (``rigid-coulomb``, ...), ``advance_elastic`
 ``advance_rigid_thermal`` with ``patch_power_thermal`` (the flash model)."""
 
 EXPECTED_S = {"rigid": 40.0, "rigid-coulomb": 8.0, "rigid-isotropic": 12.0,
-              "rigid-general": 10.0, "elastic": 50.0, "thermal": 30.0}
+              "rigid-general": 10.0, "elastic": 80.0, "thermal": 30.0}
 """Seconds a cold compile of each kind takes on a 2-core machine with nothing else
-running (estimates, for the status line before the first compile here)."""
+running (estimates, for the status line before the first compile here; the elastic
+kernel's first call in a fresh cache measured 88.9 s on this project's 2-core machine on
+2026-12-25, 62.6 s before its Newton-sums pass without the tangent was added)."""
 
 TIMES_FILE = "treadsim-compile-times.json"
 """Seconds each kind took to compile the last time, in the folder that holds the caches."""
