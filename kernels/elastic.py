@@ -173,14 +173,15 @@ def predict(taken, best, before, before2, c):
 
 
 @njit(cache=True)
-def fresh_tangent(first, prev_iters, tangent_age):
+def fresh_tangent(first, prev_iters, max_iter, tangent_age):
     """Whether a step's first evaluation takes the tangent afresh (else its first Newton
     step is a chord step with the last one): at the first step of a computation, after a
-    step that took three iterations or more, and when the kept tangent is
+    step that took three iterations or more or did not converge (``prev_iters > max_iter``,
+    which is 2 when ``max_iter`` is 1), and when the kept tangent is
     :data:`TRANSIENT_CHORD_STEPS` steps old after a step of two iterations (a transient),
     :data:`TANGENT_REFRESH_STEPS` after one accepted at its predictor."""
     limit = TRANSIENT_CHORD_STEPS if prev_iters >= 2 else TANGENT_REFRESH_STEPS
-    return first or prev_iters >= 3 or tangent_age >= limit
+    return first or prev_iters >= 3 or prev_iters > max_iter or tangent_age >= limit
 
 
 def new_predictor(n_x):
@@ -256,7 +257,8 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     max_iter = int(carcass[C_MAX_ITER])
     c_old = cstate.copy()           # committed carcass of the previous step
     history = predictor[PRED_INFO, 0] > 0.0     # steps before this call: carry on
-    # the Newton-corrected estimate of c_old (predictor) and the same one step before
+    # the Newton-corrected estimate of c_old (predictor) and the same one and two steps
+    # before
     c_best = predictor[PRED_BEST].copy() if history else cstate.copy()
     c_best_before = predictor[PRED_BEFORE].copy() if history else cstate.copy()
     c_best_before2 = predictor[PRED_BEFORE2].copy() if history else cstate.copy()
@@ -311,7 +313,7 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
                 use_w, cell_g, cell_qy, sums, tot, hrr, cols, ddy_col, carcass)
         # a predictor that rarely converges at once needs the Newton sums alone; a step
         # keeps the tangent of an earlier one for a while (refreshed now and then)
-        fresh = fresh_tangent(n == 0 and not history, prev_iters, tangent_age)
+        fresh = fresh_tangent(n == 0 and not history, prev_iters, max_iter, tangent_age)
         iters = _newton(parallel, c, c_next, c_try, c_old, fast and prev_iters >= 2, fresh, tol,
                         max_iter, args, tot, hrr, lin, x, y, cell_g, cell_qy, cols, carcass,
                         ratio, params[P_DX], drive[n, D_DT], use_w)

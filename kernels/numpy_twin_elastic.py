@@ -240,7 +240,7 @@ def advance_elastic_numpy(ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
 
         c = np.empty_like(c_best)                 # predictor and tangent policy: the kernel's
         predict(taken + n, c_best, c_best_before, c_best_before2, c)
-        fresh = fresh_tangent(n == 0 and not history, iters, tangent_age)
+        fresh = fresh_tangent(n == 0 and not history, iters, max_iter, tangent_age)
         ev = evaluate(c)
         if fresh:                      # else the tangent of an earlier evaluation (chord)
             tangent_ev = ev            # the first trial keeps the predictor's tangent

@@ -51,7 +51,7 @@ def _run(fn, inp, splits, carcass=None):
 def test_split_call_with_the_predictor_is_bitwise_one_call(fn, law):
     inp = kernel_inputs(law, anisotropic=False, ellipse=True)
     one = _run(fn, inp, ())
-    split = _run(fn, inp, (1, 14, 15, 27))
+    split = _run(fn, inp, (1, 2, 14, 15, 27))     # 2: the first call to start with the parabola
     for name, value in one.items():
         assert value.tobytes() == split[name].tobytes(), name
     n_steps = inp["drive"].shape[0]
