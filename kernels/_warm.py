@@ -34,6 +34,7 @@ import numba
 import numpy as np
 
 from . import layout as L
+from .elastic import VARIANT_KINDS
 
 __all__ = ["KINDS", "ensure_compiled", "compile_here"]
 
@@ -44,17 +45,22 @@ status.setLevel(logging.INFO)
 RIGID_LOOPS = ("coulomb", "isotropic", "general")
 """The row loops of :mod:`treadsim_kernels.advance_points` (``rigid-<loop>`` kinds)."""
 
-KINDS = ("rigid", *(f"rigid-{loop}" for loop in RIGID_LOOPS), "elastic", "thermal")
+KINDS = ("rigid", *(f"rigid-{loop}" for loop in RIGID_LOOPS), *VARIANT_KINDS, "thermal")
 """Kernels :func:`ensure_compiled` can warm: ``advance_rigid`` (every row loop in one
-kernel), the kernel of one row loop (``rigid-coulomb``, ...), ``advance_elastic``, and
+kernel), the kernel of one row loop (``rigid-coulomb``, ...), each compiled variant of
+``advance_elastic`` (``elastic``: rows in a plain loop, no string; ``elastic-string``,
+``elastic-parallel``, ``elastic-parallel-string``, :data:`elastic.VARIANT_KINDS`), and
 ``advance_rigid_thermal`` with ``patch_power_thermal`` (the flash model)."""
 
 EXPECTED_S = {"rigid": 40.0, "rigid-coulomb": 8.0, "rigid-isotropic": 12.0,
-              "rigid-general": 10.0, "elastic": 80.0, "thermal": 30.0}
+              "rigid-general": 10.0, "elastic": 35.0, "elastic-string": 35.0,
+              "elastic-parallel": 25.0, "elastic-parallel-string": 25.0, "thermal": 30.0}
 """Seconds a cold compile of each kind takes on a 2-core machine with nothing else
-running (estimates, for the status line before the first compile here; the elastic
-kernel's first call in a fresh cache measured 88.9 s on this project's 2-core machine on
-2026-12-25, 62.6 s before its Newton-sums pass without the tangent was added)."""
+running (estimates, for the status line before the first compile here). The elastic
+variants, each in a fresh cache on this project's 2-core machine on 2026-12-25:
+``elastic`` 31.7 s, ``elastic-string`` 31.7 s, ``elastic-parallel`` 36.4 s, all four in
+one process 81.4 s (the parallel ones share the row functions of the plain loop's; the
+kernel compiled as one, before the variants, 74.6 s the same hour)."""
 
 TIMES_FILE = "treadsim-compile-times.json"
 """Seconds each kind took to compile the last time, in the folder that holds the caches."""
@@ -148,14 +154,16 @@ def compile_here(kinds: tuple[str, ...]) -> None:
                               params[None], friction, drive[None],
                               np.array([[0, 0, 1]], dtype=np.int64), 1,
                               np.empty((1, 1, 1, L.N_OUT)), np.empty((1, 1, L.N_OUT)))
-        elif kind == "elastic":
+        elif kind in VARIANT_KINDS:
             carcass = np.zeros(L.N_CARCASS)
-            carcass[[L.C_KY, L.C_TENSION, L.C_FOUNDATION, L.C_TOL, L.C_MAX_ITER]] = 1.0
+            carcass[[L.C_KY, L.C_TOL, L.C_MAX_ITER]] = 1.0
+            if kind.endswith("-string"):
+                carcass[[L.C_TENSION, L.C_FOUNDATION]] = 1.0
             advance_elastic(*state(), 0, x, y, qz, entry, entry_frac, np.ones(1), params,
                             friction, carcass, np.zeros(L.S_W + 2), new_predictor(2),
                             drive,
                             np.zeros((1, 2, 2)), np.zeros((1, 2)), np.empty((1, L.N_OUT)),
-                            np.empty((1, L.N_EOUT)))
+                            np.empty((1, L.N_EOUT)), parallel="-parallel" in kind)
         elif kind == "thermal":
             from .advance_thermal import advance_rigid_thermal, patch_power_thermal
             modes = np.zeros((L.N_MODE_ROWS, 1))

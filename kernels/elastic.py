@@ -61,6 +61,8 @@ import math
 
 import numpy as np
 from numba import get_num_threads, njit, prange
+from numba.core import types
+from numba.extending import overload
 
 from .borrow import borrowed, hold
 from .carcass_newton import (
@@ -196,6 +198,24 @@ kernel starts two parallel regions per step (the rigid one one per call), and wi
 core held by another process each start on two threads can wait for a scheduler time
 slice (a 200 x 50 transient once took 6.4 s on 2 threads instead of 35 ms)."""
 
+
+VARIANT_KINDS = ("elastic", "elastic-string", "elastic-parallel", "elastic-parallel-string")
+"""The compiled variants of the kernel, as kinds of :mod:`treadsim_kernels._warm`: rows in
+a plain loop or in parallel, without or with the string (:func:`advance_elastic`)."""
+
+
+def variant_kind(parallel: bool, string: bool) -> str:
+    """The kind of the variant with rows in parallel or not, with the string or not."""
+    return "elastic" + ("-parallel" if parallel else "") + ("-string" if string else "")
+
+
+def variant_kinds(cells: int, string: bool) -> tuple[str, ...]:
+    """The variants a solve on a grid of ``cells`` bristles may call: the plain loop, and
+    from :data:`PARALLEL_MIN_CELLS` the parallel one too (the thread count may change
+    between calls); with the string (``string``) or without."""
+    loops = (False, True) if cells >= PARALLEL_MIN_CELLS else (False,)
+    return tuple(variant_kind(parallel, string) for parallel in loops)
+
 @njit(cache=True)
 def string_edge_ratio(dx, tension, foundation):
     """Ghost-cell ratio r = w_ghost / w_edge of the free string outside the contact."""
@@ -220,7 +240,7 @@ def _w_at(x0, xj, w, n_x, dx, ratio):
 
 def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_half_length,
                     params, friction, carcass, cstate, predictor, drive, cell_g, cell_qy, out,
-                    eout):
+                    eout, parallel=None):
     """The elastic kernel (module docstring): its rows in parallel (a ``prange`` loop) on
     Numba's current thread count when that is more than one and the grid has at least
     :data:`PARALLEL_MIN_CELLS` bristles, else in a plain loop on the calling thread.
@@ -232,25 +252,36 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     0.87x at 400 x 100 (one thread, same process), and a step no longer starts a
     parallel region (~1 us each, two per step). Both loops evaluate a row with the same
     compiled code (the row index unsigned in both) and sum rows in row order, so the bits
-    do not depend on the loop or the thread count."""
+    do not depend on the loop or the thread count. ``parallel`` True or False forces one
+    loop (the warm-up compiles each, :func:`variant_kinds`).
+
+    Each loop, with and without the string (C_TENSION and C_FOUNDATION > 0), is a
+    compiled variant of its own: the loop and the string's row function are chosen by
+    the types of the arguments (``None`` or not), so a call compiles only what it runs
+    (a cold compile of the plain loop without the string: about half of all four)."""
     if predictor.shape != (N_PRED, S_W + ex.shape[1]):
         raise ValueError(f"predictor has shape {predictor.shape}, expected "
                          f"{(N_PRED, S_W + ex.shape[1])} (new_predictor)")
-    parallel = get_num_threads() > 1 and ex.shape[0] * ex.shape[1] >= PARALLEL_MIN_CELLS
-    _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
-                     row_half_length, params, friction, carcass, cstate, predictor, drive,
-                     cell_g, cell_qy, out, eout)
+    if parallel is None:
+        parallel = get_num_threads() > 1 and ex.shape[0] * ex.shape[1] >= PARALLEL_MIN_CELLS
+    string = bool(carcass[C_TENSION] > 0.0 and carcass[C_FOUNDATION] > 0.0)
+    _advance_elastic(True if parallel else None, ex, ey, sliding, phase, x, y, qz, entry,
+                     entry_frac, row_half_length, params, friction, carcass, cstate, predictor,
+                     drive, cell_g, cell_qy, (cell_g, cell_qy) if string else None, out, eout)
 
 
 @njit(cache=True)
 def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_frac,
                      row_half_length, params, friction, carcass, cstate, predictor, drive,
-                     cell_g, cell_qy, out, eout):
+                     cell_g, cell_qy, cells, out, eout):
+    """:func:`advance_elastic` with ``parallel`` True (rows in a ``prange`` loop) or None
+    (a plain loop) and ``cells`` the string's scratch ``(cell_g, cell_qy)`` or None (no
+    string): their types select the compiled variant."""
     n_y, n_x = ex.shape
     n_c = S_W + n_x
     fast = is_radial_return(params, friction)
     mu_slide = sliding_coefficient(friction) if fast else 0.0
-    use_w = carcass[C_TENSION] > 0.0 and carcass[C_FOUNDATION] > 0.0
+    use_w = cells is not None
     ratio = string_edge_ratio(params[P_DX], carcass[C_TENSION], carcass[C_FOUNDATION]) \
         if use_w else 0.0
     tol = carcass[C_TOL]
@@ -299,6 +330,7 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     carcass, drive = borrowed(carcass), borrowed(drive)
     cell_g, cell_qy, out, eout = borrowed(cell_g), borrowed(cell_qy), borrowed(out), \
         borrowed(eout)
+    cells = _like(cells, (cell_g, cell_qy))
     prev_iters = int(predictor[PRED_INFO, 1]) if history else 1
     tangent_age = int(predictor[PRED_INFO, 2]) if history else 0   # steps since H was new
     if history:                     # the tangent a chord step of the next step may keep
@@ -310,7 +342,7 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
         args = (cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz, x_pad, qz_pad, entry,
                 entry_frac,
                 row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
-                use_w, cell_g, cell_qy, sums, tot, hrr, cols, ddy_col, carcass)
+                use_w, cell_g, cell_qy, cells, sums, tot, hrr, cols, ddy_col, carcass)
         # a predictor that rarely converges at once needs the Newton sums alone; a step
         # keeps the tangent of an earlier one for a while (refreshed now and then)
         fresh = fresh_tangent(n == 0 and not history, prev_iters, max_iter, tangent_age)
@@ -343,12 +375,33 @@ def _advance_elastic(parallel, ex, ey, sliding, phase, x, y, qz, entry, entry_fr
     hold(keep)
 
 
-@njit(cache=True, inline="always")
+def _like(marker, value):
+    """None when ``marker`` is None, else ``value`` (resolved when the caller compiles)."""
+    raise TypeError("_like is called from compiled code only")
+
+
+@overload(_like, inline="always")
+def _like_variant(marker, value):
+    if isinstance(marker, types.NoneType):
+        return lambda marker, value: None
+    return lambda marker, value: value
+
+
 def _eval(parallel, lean, with_tangent, c, args):
-    """:func:`_evaluate` (rows in parallel) or :func:`_evaluate_serial`."""
-    if parallel:
-        return _evaluate(lean, with_tangent, c, *args)
-    return _evaluate_serial(lean, with_tangent, c, *args)
+    """:func:`_evaluate` (rows in parallel: ``parallel`` True) or :func:`_evaluate_serial`
+    (``parallel`` None), chosen when the caller is compiled (:func:`_eval_variant`)."""
+    raise TypeError("_eval is called from compiled code only")
+
+
+@overload(_eval, inline="always")
+def _eval_variant(parallel, lean, with_tangent, c, args):
+    """The loop of :func:`_eval` by the type of ``parallel``: a caller compiled with
+    ``parallel`` None compiles only the plain loop."""
+    if isinstance(parallel, types.NoneType):
+        return lambda parallel, lean, with_tangent, c, args: _evaluate_serial(
+            lean, with_tangent, c, *args)
+    return lambda parallel, lean, with_tangent, c, args: _evaluate(
+        lean, with_tangent, c, *args)
 
 
 @njit(cache=True)
@@ -484,8 +537,8 @@ def _write_outputs(n, c, iters, tot, out, eout):
 @njit(cache=True, parallel=True)
 def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x, y, qz,
               x_pad, qz_pad, entry, entry_frac, row_half_length, params, friction, fast,
-              mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, tot, hrr, cols,
-              ddy_col, carcass):
+              mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy, cells, sums, tot, hrr,
+              cols, ddy_col, carcass):
     """All bristles of step n under carcass c into the ``nxt`` buffers, rows in parallel
     (``lean``: the Newton sums alone, see
     :func:`treadsim_kernels.elastic_radial.eval_row_radial`).
@@ -500,7 +553,7 @@ def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k
     for j in prange(n_y):
         _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, (nxt_x, nxt_y, nxt_s), k0, x, y,
              qz, (x_pad, qz_pad), entry, entry_frac, row_half_length, params, friction, fast,
-             mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
+             mu_slide, drive, n, c_old, ratio, cells, sums, ddy_col)
     return _totals(with_tangent, c, c_old, x, y, params, drive, n, ratio, use_w, cell_g,
                    cell_qy, sums, tot, hrr, cols, carcass)
 
@@ -509,10 +562,10 @@ def _evaluate(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k
 def _evaluate_serial(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, nxt_s, k0, x,
                      y, qz, x_pad, qz_pad, entry, entry_frac, row_half_length, params,
                      friction, fast, mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy,
-                     sums, tot, hrr, cols, ddy_col, carcass):
+                     cells, sums, tot, hrr, cols, ddy_col, carcass):
     """:func:`_evaluate` with the rows in a plain loop on the calling thread, over
-    borrowed arrays (:mod:`treadsim_kernels.borrow`) and with the row index unsigned as
-    in the ``prange`` loop, so that each row runs the same compiled code."""
+    borrowed arrays (:mod:`treadsim_kernels.borrow`); each row runs the same compiled code
+    as in the ``prange`` loop (:func:`_row` makes the row index unsigned in both)."""
     n_y = cur_x.shape[0]
     _column_displacement(c, c_old, x, params[P_DX], use_w, ddy_col)
     cur_x, cur_y, cur_s = borrowed(cur_x), borrowed(cur_y), borrowed(cur_s)
@@ -524,10 +577,10 @@ def _evaluate_serial(lean, with_tangent, c, cur_x, cur_y, cur_s, nxt_x, nxt_y, n
     row_half_length, params, friction = borrowed(row_half_length), borrowed(params), \
         borrowed(friction)
     drive, c, c_old = borrowed(drive), borrowed(c), borrowed(c_old)
-    for j in range(np.uint64(n_y)):
+    for j in range(n_y):
         _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, (nxt_x, nxt_y, nxt_s), k0, x, y,
              qz, (x_pad, qz_pad), entry, entry_frac, row_half_length, params, friction, fast,
-             mu_slide, drive, n, c_old, ratio, use_w, cell_g, cell_qy, sums, ddy_col)
+             mu_slide, drive, n, c_old, ratio, cells, sums, ddy_col)
     return _totals(with_tangent, c, c_old, x, y, params, drive, n, ratio, use_w, cell_g,
                    cell_qy, sums, tot, hrr, cols, carcass)
 
@@ -561,12 +614,26 @@ def _column_displacement(c, c_old, x, dxc, use_w, ddy_col):
 @njit(cache=True, inline="always")
 def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padded, entry,
          entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
-         use_w, cell_g, cell_qy, sums, ddy_col):
+         cells, sums, ddy_col):
     """Row j of an evaluation. The state buffers ``cur_*`` and ``nxt = (ex, ey,
     sliding)`` are padded (:data:`elastic_radial.PAD` columns), ``padded = (x, qz)``
-    padded likewise; the general loop gets the grid's n_x columns at ring phase k0 = 1.
-    (At most 30 arguments: a call with more compiles to ``f(*args)``, which Numba cannot
-    inline.)"""
+    padded likewise; the general loop gets the grid's n_x columns at ring phase k0 = 1;
+    ``cells`` the string's ``(cell_g, cell_qy)`` or None. (At most 30 arguments: a call
+    with more compiles to ``f(*args)``, which Numba cannot inline.)
+
+    The row index becomes unsigned here (a ``prange`` index is signed, the plain loop's
+    too), so that both loops call the same compiled row functions: one specialisation of
+    each instead of two (8 of the radial row's 16 before, ~2 s each to compile)."""
+    _row_at(np.uint64(j), lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz,
+            padded, entry, entry_frac, row_half_length, params, friction, fast, mu_slide,
+            drive, n, c_old, ratio, cells, sums, ddy_col)
+
+
+@njit(cache=True, inline="always")
+def _row_at(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padded, entry,
+            entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n, c_old,
+            ratio, cells, sums, ddy_col):
+    """:func:`_row` with j unsigned."""
     n_x = x.shape[0]
     nxt_x, nxt_y, nxt_s = nxt
     x_pad, qz_pad = padded
@@ -575,7 +642,7 @@ def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padde
     ddy_entry = 0.0
     if 0 <= entry_j < n_x:
         ddy_entry = c[S_PSI] * (x[entry_j] - a_j)
-        if use_w:
+        if cells is not None:
             ddy_entry += c[S_W + entry_j] - _w_at(x[0], a_j, c[S_W:], n_x, params[P_DX],
                                                   ratio)
     ddy_lin = (c[S_V] - c_old[S_V] - c_old[S_PSI] * params[P_DX], c[S_PSI] - c_old[S_PSI])
@@ -583,39 +650,33 @@ def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padde
         _eval_row(j, cur_x[:, :n_x], cur_y[:, :n_x], cur_s[:, :n_x],
                   (nxt_x[:, :n_x], nxt_y[:, :n_x], nxt_s[:, :n_x]), k0, x, yj, qz, entry_j,
                   entry_frac[j], a_j, params, friction, drive, n, ddx, ddy_col,
-                  ddy_entry, (cell_g, cell_qy), sums)
+                  ddy_entry, cells, sums)
     elif lean and not with_tangent:     # F and M_z alone (a chord step follows)
         _radial(j, n_x, cur_x, cur_y, cur_s, None, None, x_pad, yj, qz_pad, entry_j,
                 entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin,
-                ddy_entry, use_w, cell_g, cell_qy, sums)
+                ddy_entry, cells, sums)
     elif lean:              # Newton sums only: no new state, no output sums
         _radial(j, n_x, cur_x, cur_y, cur_s, None, sums, x_pad, yj, qz_pad, entry_j,
                 entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin,
-                ddy_entry, use_w, cell_g, cell_qy, sums)
+                ddy_entry, cells, sums)
     elif with_tangent:
         _radial(j, n_x, cur_x, cur_y, cur_s, nxt, sums, x_pad, yj, qz_pad, entry_j,
                 entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin,
-                ddy_entry, use_w, cell_g, cell_qy, sums)
+                ddy_entry, cells, sums)
     else:                   # no tangent sums: the chord step reuses the last ones
         _radial(j, n_x, cur_x, cur_y, cur_s, nxt, None, x_pad, yj, qz_pad, entry_j,
                 entry_frac[j], a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin,
-                ddy_entry, use_w, cell_g, cell_qy, sums)
+                ddy_entry, cells, sums)
 
 
 @njit(cache=True, inline="always")
 def _radial(j, n_x, ex, ey, sliding, nxt, tangent, x, yj, qz, entry_j, frac_j, a_j, params,
-            mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, use_w, cell_g, cell_qy, sums):
+            mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, cells, sums):
     """:func:`treadsim_kernels.elastic_radial.eval_row_radial` with the per-cell outputs of
     the string, or without (``cells`` None: compiled without them, so that the loop
     vectorises)."""
-    if use_w:
-        eval_row_radial(j, n_x, ex, ey, sliding, nxt, tangent, x, yj, qz, entry_j, frac_j,
-                        a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry,
-                        (cell_g, cell_qy), sums)
-    else:
-        eval_row_radial(j, n_x, ex, ey, sliding, nxt, tangent, x, yj, qz, entry_j, frac_j,
-                        a_j, params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry,
-                        None, sums)
+    eval_row_radial(j, n_x, ex, ey, sliding, nxt, tangent, x, yj, qz, entry_j, frac_j, a_j,
+                    params, mu_slide, drive, n, ddx, ddy_col, ddy_lin, ddy_entry, cells, sums)
 
 
 @njit(cache=True)

@@ -122,6 +122,10 @@ THREADS_CHILD = textwrap.dedent("""
     sys.path.append({root!r})
     import treadsim_kernels as tk
     from test_kernel_repeatability import TRANSIENT, _elastic_args, _rigid_args, _run
+    # every kernel from the cache, as in a treadsim run: the plain-loop and the parallel
+    # variants of the elastic kernel are compiled apart, and a process that compiles one
+    # of them runs other bits than the cache of the other (docs/physics.md, Repeatability)
+    tk.ensure_compiled(("rigid", "elastic", "elastic-parallel"))
     cases = [(tk.advance_elastic, _elastic_args("coulomb", 200, 100, TRANSIENT, 0.1)),
              (tk.advance_rigid, _rigid_args("coulomb", 100, 60, 0.5)),
              (tk.advance_rigid, _rigid_args("exponential", 100, 60, 0.2))]
@@ -138,7 +142,9 @@ THREADS_CHILD = textwrap.dedent("""
 @pytest.mark.slow
 def test_kernels_give_the_same_bits_on_1_2_and_3_threads() -> None:
     """Grids above the kernels' parallel thresholds (elastic 200 x 100 = 20000 bristles,
-    rigid 100 x 60), in a child started with NUMBA_NUM_THREADS=3 (this box has 2 cores)."""
+    rigid 100 x 60), in a child started with NUMBA_NUM_THREADS=3 (this box has 2 cores),
+    the kernels loaded from the cache (one thread runs the elastic kernel's plain-loop
+    variant, two and three its parallel one)."""
     from pathlib import Path
     here = Path(__file__).resolve()
     code = THREADS_CHILD.format(here=str(here.parent), root=str(here.parents[2]))

@@ -29,10 +29,10 @@ import numpy as np
 import treadsim_kernels as tk
 from numpy.typing import NDArray
 from treadsim_kernels import layout as L
-from treadsim_kernels._warm import RIGID_LOOPS
+from treadsim_kernels._warm import RIGID_LOOPS, compile_here
 
 from ...carcass import MAX_ITER as MAX_CARCASS_ITER
-from ...carcass import CarcassParameters
+from ...carcass import CarcassParameters, carcass_parameters
 from ...grid import BristleGrid, build_grid
 from ...interrupts import Interrupted, deferred
 from ...scenario_schema import Friction, Scenario
@@ -504,10 +504,14 @@ def rigid_loop(scenario: Scenario) -> str:
 def warm_up(elastic: bool = False, scenario: Scenario | None = None) -> float:
     """Compile (or load from cache) the kernels once per process: the rigid kernel of
     ``scenario``'s row loop (every row loop without a scenario) and, for an ``elastic``
-    carcass, the elastic kernel. The seconds it took now (0 when they were ready), kept
-    apart from the run time."""
+    carcass, the variants of the elastic kernel its grid and carcass call
+    (:func:`elastic_kinds`; all of them without a scenario). The seconds it took now (0
+    when they were ready), kept apart from the run time."""
     loops = (rigid_loop(scenario),) if scenario is not None else RIGID_LOOPS
-    kinds = tuple(f"rigid-{loop}" for loop in loops) + (("elastic",) if elastic else ())
+    kinds = tuple(f"rigid-{loop}" for loop in loops)
+    if elastic:
+        kinds += elastic_kinds(scenario) if scenario is not None else \
+            tk.elastic.VARIANT_KINDS
     spent = tk.ensure_compiled(kinds) if not all(k in _compiled for k in kinds) else 0.0
     for kind in kinds:
         if kind not in _compiled:
@@ -520,9 +524,23 @@ def warm_up(elastic: bool = False, scenario: Scenario | None = None) -> float:
     return spent
 
 
+def elastic_kinds(scenario: Scenario) -> tuple[str, ...]:
+    """The compiled variants of the elastic kernel a solve of ``scenario`` may call
+    (``treadsim_kernels.elastic.variant_kinds``): by its grid's bristles and whether its
+    carcass has the string (a tension and a foundation > 0; they do not depend on the
+    contact length the estimate takes, so any length will do here)."""
+    carcass = carcass_parameters(scenario, 1.0)
+    string = carcass is not None and carcass.tension > 0.0 and carcass.foundation > 0.0
+    return tk.elastic.variant_kinds(int(scenario.grid.nx) * int(scenario.grid.ny), string)
+
+
 def _call_kernel_tiny(kind: str) -> None:
-    """One step on a 1 x 2 grid with the kernel of ``kind`` (``elastic`` or
-    ``rigid-<loop>``): triggers compilation (or the cache load)."""
+    """One step on a 1 x 2 grid with the kernel of ``kind`` (``rigid-<loop>`` or a variant
+    of the elastic kernel, ``elastic``, ``elastic-string`` ...): triggers compilation (or
+    the cache load)."""
+    if kind in tk.elastic.VARIANT_KINDS:       # forced to the variant (a tiny grid runs
+        compile_here((kind,))                  # the plain loop), as the child compiled it
+        return
     grid = BristleGrid(a=1.0, b=1.0, x=np.array([-0.5, 0.5]), y=np.zeros(1),
                        row_half_length=np.ones(1), shape=np.ones((1, 2)),
                        entry=np.array([1], dtype=np.int64), entry_frac=np.array([0.5]))
@@ -532,10 +550,6 @@ def _call_kernel_tiny(kind: str) -> None:
         params[[L.P_CX, L.P_CY]] = 1.0        # damped: not the radial return
     elif kind == "rigid-general":
         params[L.P_KX] = 2.0                  # anisotropic
-    carcass = None
-    if kind == "elastic":
-        carcass = np.zeros(L.N_CARCASS)
-        carcass[[L.C_KY, L.C_TENSION, L.C_FOUNDATION, L.C_TOL, L.C_MAX_ITER]] = 1.0
     setup = KernelSetup(grid=grid, qz=np.ones((1, 2)), params=params,
-                        friction=np.array([0.0, 1.0]), mu0=1.0, fz=1.0, carcass=carcass)
+                        friction=np.array([0.0, 1.0]), mu0=1.0, fz=1.0, carcass=None)
     run_kernel(BristleState(1, 2), setup, drive_steps(0.0, -0.1, 0.0, 1.0, 1.0, n_steps=1))
