@@ -258,7 +258,11 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     Each loop, with and without the string (C_TENSION and C_FOUNDATION > 0), is a
     compiled variant of its own: the loop and the string's row function are chosen by
     the types of the arguments (``None`` or not), so a call compiles only what it runs
-    (a cold compile of the plain loop without the string: about half of all four)."""
+    (a cold compile of the plain loop without the string: about half of all four). A
+    process that compiles a variant itself runs other last bits than the cache of another
+    (docs/physics.md, "Repeatability"): for bits independent of the thread count, have
+    :func:`treadsim_kernels.ensure_compiled` compile the variants first, as treadsim's
+    warm-up does."""
     if predictor.shape != (N_PRED, S_W + ex.shape[1]):
         raise ValueError(f"predictor has shape {predictor.shape}, expected "
                          f"{(N_PRED, S_W + ex.shape[1])} (new_predictor)")
