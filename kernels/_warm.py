@@ -76,7 +76,9 @@ def _marker(kind: str) -> Path:
 def ensure_compiled(kinds: tuple[str, ...] = ("rigid", "elastic"),
                     timeout: float = 3600.0) -> float:
     """Have a child process compile the kernels ``kinds`` into the cache unless it holds
-    them already (a marker file per kind beside the cache). Returns the seconds spent
+    them already (a marker file per kind beside the cache; :data:`KINDS`, by default the
+    rigid kernel and the elastic kernel's plain-loop variant without the string, the
+    others by their kinds, ``elastic-parallel`` ...). Returns the seconds spent
     (0 when nothing was compiled). When the child fails (or caching is off) this process
     compiles the kernels itself at their first call, as before, and a warning says that
     its last bits may differ from cached runs."""
@@ -182,7 +184,7 @@ def compile_here(kinds: tuple[str, ...]) -> None:
         else:
             raise ValueError(f"unknown kernel kind {kind!r}; known: {', '.join(KINDS)}")
         _marker(kind).parent.mkdir(parents=True, exist_ok=True)
-        _marker(kind).write_text("compiled by a child process\n")
+        _marker(kind).write_text("compiled (or loaded from the cache) by compile_here\n")
         if os.environ.get(CHILD_FLAG):
             _record_time(kind, time.perf_counter() - t0)
 

@@ -209,11 +209,24 @@ def variant_kind(parallel: bool, string: bool) -> str:
     return "elastic" + ("-parallel" if parallel else "") + ("-string" if string else "")
 
 
-def variant_kinds(cells: int, string: bool) -> tuple[str, ...]:
-    """The variants a solve on a grid of ``cells`` bristles may call: the plain loop, and
-    from :data:`PARALLEL_MIN_CELLS` the parallel one too (the thread count may change
-    between calls); with the string (``string``) or without."""
-    loops = (False, True) if cells >= PARALLEL_MIN_CELLS else (False,)
+def rows_in_parallel(cells: int, threads: int) -> bool:
+    """Whether :func:`advance_elastic` evaluates the rows of a grid of ``cells`` bristles
+    in parallel on ``threads`` threads (else in a plain loop on the calling thread)."""
+    return threads > 1 and cells >= PARALLEL_MIN_CELLS
+
+
+def has_string(carcass) -> bool:
+    """Whether the packed ``carcass`` (N_CARCASS,) has the string (C_TENSION and
+    C_FOUNDATION > 0)."""
+    return bool(carcass[C_TENSION] > 0.0 and carcass[C_FOUNDATION] > 0.0)
+
+
+def variant_kinds(cells: int, string: bool, max_threads: int) -> tuple[str, ...]:
+    """The variants a solve on a grid of ``cells`` bristles may call with up to
+    ``max_threads`` threads: the plain loop, and the parallel one too where
+    :func:`rows_in_parallel` can be true (the thread count may change between calls);
+    with the string (``string``) or without."""
+    loops = (False, True) if rows_in_parallel(cells, max_threads) else (False,)
     return tuple(variant_kind(parallel, string) for parallel in loops)
 
 @njit(cache=True)
@@ -258,7 +271,7 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
     Each loop, with and without the string (C_TENSION and C_FOUNDATION > 0), is a
     compiled variant of its own: the loop and the string's row function are chosen by
     the types of the arguments (``None`` or not), so a call compiles only what it runs
-    (a cold compile of the plain loop without the string: about half of all four). A
+    (a cold compile of the plain loop without the string: ~40 % of all four's). A
     process that compiles a variant itself runs other last bits than the cache of another
     (docs/physics.md, "Repeatability"): for bits independent of the thread count, have
     :func:`treadsim_kernels.ensure_compiled` compile the variants first, as treadsim's
@@ -267,8 +280,8 @@ def advance_elastic(ex, ey, sliding, phase, x, y, qz, entry, entry_frac, row_hal
         raise ValueError(f"predictor has shape {predictor.shape}, expected "
                          f"{(N_PRED, S_W + ex.shape[1])} (new_predictor)")
     if parallel is None:
-        parallel = get_num_threads() > 1 and ex.shape[0] * ex.shape[1] >= PARALLEL_MIN_CELLS
-    string = bool(carcass[C_TENSION] > 0.0 and carcass[C_FOUNDATION] > 0.0)
+        parallel = rows_in_parallel(ex.shape[0] * ex.shape[1], get_num_threads())
+    string = has_string(carcass)
     _advance_elastic(True if parallel else None, ex, ey, sliding, phase, x, y, qz, entry,
                      entry_frac, row_half_length, params, friction, carcass, cstate, predictor,
                      drive, cell_g, cell_qy, (cell_g, cell_qy) if string else None, out, eout)

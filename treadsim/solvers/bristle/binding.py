@@ -525,13 +525,16 @@ def warm_up(elastic: bool = False, scenario: Scenario | None = None) -> float:
 
 
 def elastic_kinds(scenario: Scenario) -> tuple[str, ...]:
-    """The compiled variants of the elastic kernel a solve of ``scenario`` may call
-    (``treadsim_kernels.elastic.variant_kinds``): by its grid's bristles and whether its
-    carcass has the string (a tension and a foundation > 0; they do not depend on the
-    contact length the estimate takes, so any length will do here)."""
+    """The compiled variants of the elastic kernel a solve of ``scenario`` may call in
+    this process (``treadsim_kernels.elastic.variant_kinds``): by its grid's bristles,
+    the most threads Numba may use here (``NUMBA_NUM_THREADS``: one thread never runs
+    the parallel loop) and whether its carcass has the string (a tension and a
+    foundation > 0; they do not depend on the contact length the estimate takes, so any
+    length will do here)."""
     carcass = carcass_parameters(scenario, 1.0)
-    string = carcass is not None and carcass.tension > 0.0 and carcass.foundation > 0.0
-    return tk.elastic.variant_kinds(int(scenario.grid.nx) * int(scenario.grid.ny), string)
+    string = carcass is not None and tk.elastic.has_string(pack_carcass(carcass))
+    return tk.elastic.variant_kinds(int(scenario.grid.nx) * int(scenario.grid.ny), string,
+                                    numba.config.NUMBA_NUM_THREADS)
 
 
 def _call_kernel_tiny(kind: str) -> None:
