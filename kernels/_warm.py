@@ -54,13 +54,14 @@ kernel), the kernel of one row loop (``rigid-coulomb``, ...), each compiled vari
 
 EXPECTED_S = {"rigid": 40.0, "rigid-coulomb": 8.0, "rigid-isotropic": 12.0,
               "rigid-general": 10.0, "elastic": 35.0, "elastic-string": 35.0,
-              "elastic-parallel": 25.0, "elastic-parallel-string": 25.0, "thermal": 30.0}
+              "elastic-parallel": 25.0, "elastic-parallel-string": 25.0, "thermal": 22.0}
 """Seconds a cold compile of each kind takes on a 2-core machine with nothing else
 running (estimates, for the status line before the first compile here). The elastic
 variants, each in a fresh cache on this project's 2-core machine on 2026-12-25:
 ``elastic`` 31.7 s, ``elastic-string`` 31.7 s, ``elastic-parallel`` 36.4 s, all four in
 one process 81.4 s (the parallel ones share the row functions of the plain loop's; the
-kernel compiled as one, before the variants, 74.6 s the same hour)."""
+kernel compiled as one, before the variants, 74.6 s the same hour); ``thermal`` 20.2 s
+(38.3 s while its row functions were compiled for a signed and an unsigned row index)."""
 
 TIMES_FILE = "treadsim-compile-times.json"
 """Seconds each kind took to compile the last time, in the folder that holds the caches."""

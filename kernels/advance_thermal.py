@@ -131,11 +131,16 @@ def is_isotropic(params):
 @njit(cache=True, inline="always")
 def _any_row(iso, j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, params,
              friction, modes, thermal, t_in, drive, row_out, row_tout, cell_power):
+    """Row j by :func:`_row_isotropic` or :func:`_row`. The row index is made signed here
+    (a ``prange`` index is unsigned, a plain loop's signed), so that every loop calls the
+    same compiled row functions: one specialisation of each instead of two (the
+    thermal kernels' cold compile 38.3 s with two)."""
+    row = np.int64(j)
     if iso:
-        _row_isotropic(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, params,
+        _row_isotropic(row, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, params,
                        friction, modes, thermal, t_in, drive, row_out, row_tout, cell_power)
     else:
-        _row(j, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, params, friction,
+        _row(row, ex, ey, sliding, z, phase, x, yj, qz, entry_j, frac_j, params, friction,
              modes, thermal, t_in, drive, row_out, row_tout, cell_power)
 
 
