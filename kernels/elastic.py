@@ -229,6 +229,7 @@ def variant_kinds(cells: int, string: bool, max_threads: int) -> tuple[str, ...]
     loops = (False, True) if rows_in_parallel(cells, max_threads) else (False,)
     return tuple(variant_kind(parallel, string) for parallel in loops)
 
+
 @njit(cache=True)
 def string_edge_ratio(dx, tension, foundation):
     """Ghost-cell ratio r = w_ghost / w_edge of the free string outside the contact."""
