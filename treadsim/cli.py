@@ -81,7 +81,11 @@ def _quick_exit() -> None:
 def _dispatch(args: argparse.Namespace) -> int:
     """Run the command of ``args``; every error that is not a bug as one line."""
     try:
-        return int(args.func(args))
+        try:
+            return int(args.func(args))
+        except Exception as err:  # noqa: BLE001 - re-raised, or the signal's interruption
+            _reraise_interruption(err)
+            raise
     except ResultNotSaved as err:    # an OS error after the work was done
         print(f"treadsim: {err}", file=sys.stderr)
         return EXIT_FAILED
@@ -107,6 +111,18 @@ def _dispatch(args: argparse.Namespace) -> int:
         print(f"treadsim: internal error ({type(err).__name__}: {err}); this is a bug in "
               "treadsim - rerun with -v for the traceback and report it", file=sys.stderr)
         return EXIT_INTERNAL
+
+
+def _reraise_interruption(err: Exception) -> None:
+    """Raise the interruption again when a signal stopped the command and ``err`` is what
+    the code it landed in made of it: the signal handler's ``Interrupted`` raised inside
+    a library that turns exceptions into its own (numba's compiled import helpers report
+    any exception during an import as ``ImportError: numba._devicearray failed to
+    import``; seen when SIGINT arrived 1.5 s into a start-up). A result that could not
+    be saved keeps its own message."""
+    signum = interrupts.caught_signal()
+    if signum is not None and not isinstance(err, ResultNotSaved):
+        raise interrupts.Interrupted(signum) from err
 
 
 def _interrupted(err: KeyboardInterrupt, args: argparse.Namespace) -> int:

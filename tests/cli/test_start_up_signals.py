@@ -108,3 +108,48 @@ def test_every_public_name_is_there_and_solve_stays_the_function():
     assert treadsim.units is importlib.import_module("treadsim.units")
     with pytest.raises(AttributeError):
         treadsim.no_such_name  # noqa: B018
+
+
+def _command_with_parser(monkeypatch, command) -> None:
+    """Make ``treadsim.cli.main`` run ``command(args)`` whatever its arguments."""
+    import argparse
+
+    from treadsim import cli
+
+    class Parser:
+        def parse_args(self, argv):
+            return argparse.Namespace(func=command, verbose=False)
+
+    monkeypatch.setattr(cli, "_parser", Parser)
+
+
+def test_a_signal_a_library_turned_into_another_error_is_still_an_interruption(
+        monkeypatch, capsys):
+    """numba's compiled import helpers report any exception raised during an import, the
+    signal handler's ``Interrupted`` too, as ``ImportError: numba._devicearray failed to
+    import`` (a clean-clone run of 2026-12-25: SIGINT 1.5 s into the start-up, exit 3 and
+    "a bug in treadsim"). With a signal caught, the command still says it was
+    interrupted, in one line, exit 130; the same error without a signal stays an internal
+    error (exit 3)."""
+    from treadsim import cli
+
+    def interrupted_import(args) -> int:
+        try:
+            os.kill(os.getpid(), signal.SIGINT)     # the handler raises Interrupted here
+            time.sleep(5.0)
+        except KeyboardInterrupt:
+            raise ImportError("numba._devicearray failed to import") from None
+        return 0
+
+    _command_with_parser(monkeypatch, interrupted_import)
+    assert cli.main([]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "treadsim: interrupted by SIGINT; nothing written"]
+
+    def failed_import(args) -> int:
+        raise ImportError("numba._devicearray failed to import")
+
+    _command_with_parser(monkeypatch, failed_import)
+    assert cli.main([]) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "internal error (ImportError" in err[0]
