@@ -34,7 +34,7 @@ import numba
 import numpy as np
 
 from . import layout as L
-from .elastic import VARIANT_KINDS
+from .elastic import VARIANT_KINDS, VARIANTS
 
 __all__ = ["KINDS", "ensure_compiled", "compile_here"]
 
@@ -157,16 +157,17 @@ def compile_here(kinds: tuple[str, ...]) -> None:
                               params[None], friction, drive[None],
                               np.array([[0, 0, 1]], dtype=np.int64), 1,
                               np.empty((1, 1, 1, L.N_OUT)), np.empty((1, 1, L.N_OUT)))
-        elif kind in VARIANT_KINDS:
+        elif kind in VARIANTS:
+            parallel, string = VARIANTS[kind]
             carcass = np.zeros(L.N_CARCASS)
             carcass[[L.C_KY, L.C_TOL, L.C_MAX_ITER]] = 1.0
-            if kind.endswith("-string"):
+            if string:
                 carcass[[L.C_TENSION, L.C_FOUNDATION]] = 1.0
             advance_elastic(*state(), 0, x, y, qz, entry, entry_frac, np.ones(1), params,
                             friction, carcass, np.zeros(L.S_W + 2), new_predictor(2),
                             drive,
                             np.zeros((1, 2, 2)), np.zeros((1, 2)), np.empty((1, L.N_OUT)),
-                            np.empty((1, L.N_EOUT)), parallel="-parallel" in kind)
+                            np.empty((1, L.N_EOUT)), parallel=parallel)
         elif kind == "thermal":
             from .advance_thermal import advance_rigid_thermal, patch_power_thermal
             modes = np.zeros((L.N_MODE_ROWS, 1))

@@ -199,14 +199,19 @@ core held by another process each start on two threads can wait for a scheduler 
 slice (a 200 x 50 transient once took 6.4 s on 2 threads instead of 35 ms)."""
 
 
-VARIANT_KINDS = ("elastic", "elastic-string", "elastic-parallel", "elastic-parallel-string")
-"""The compiled variants of the kernel, as kinds of :mod:`treadsim_kernels._warm`: rows in
-a plain loop or in parallel, without or with the string (:func:`advance_elastic`)."""
-
-
 def variant_kind(parallel: bool, string: bool) -> str:
     """The kind of the variant with rows in parallel or not, with the string or not."""
     return "elastic" + ("-parallel" if parallel else "") + ("-string" if string else "")
+
+
+VARIANTS = {variant_kind(parallel, string): (parallel, string)
+            for parallel in (False, True) for string in (False, True)}
+"""The compiled variants of the kernel by their kinds (:mod:`treadsim_kernels._warm`):
+``(parallel, string)``, rows in a plain loop or in parallel, without or with the string
+(:func:`advance_elastic`)."""
+
+VARIANT_KINDS = tuple(VARIANTS)
+"""``elastic``, ``elastic-string``, ``elastic-parallel``, ``elastic-parallel-string``."""
 
 
 def rows_in_parallel(cells: int, threads: int) -> bool:
@@ -630,7 +635,7 @@ def _column_displacement(c, c_old, x, dxc, use_w, ddy_col):
 
 
 @njit(cache=True, inline="always")
-def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padded, entry,
+def _row(row, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padded, entry,
          entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n, c_old, ratio,
          cells, sums, ddy_col):
     """Row j of an evaluation. The state buffers ``cur_*`` and ``nxt = (ex, ey,
@@ -639,19 +644,11 @@ def _row(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padde
     ``cells`` the string's ``(cell_g, cell_qy)`` or None. (At most 30 arguments: a call
     with more compiles to ``f(*args)``, which Numba cannot inline.)
 
-    The row index becomes unsigned here (a ``prange`` index is signed, the plain loop's
-    too), so that both loops call the same compiled row functions: one specialisation of
-    each instead of two (8 of the radial row's 16 before, ~2 s each to compile)."""
-    _row_at(np.uint64(j), lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz,
-            padded, entry, entry_frac, row_half_length, params, friction, fast, mu_slide,
-            drive, n, c_old, ratio, cells, sums, ddy_col)
-
-
-@njit(cache=True, inline="always")
-def _row_at(j, lean, with_tangent, c, cur_x, cur_y, cur_s, nxt, k0, x, y, qz, padded, entry,
-            entry_frac, row_half_length, params, friction, fast, mu_slide, drive, n, c_old,
-            ratio, cells, sums, ddy_col):
-    """:func:`_row` with j unsigned."""
+    The row index ``row`` becomes the unsigned ``j`` here (the index of either loop may
+    be signed), so that both loops call the same compiled row functions: one
+    specialisation of each instead of two (8 of the radial row's 16 before, ~2 s each to
+    compile)."""
+    j = np.uint64(row)
     n_x = x.shape[0]
     nxt_x, nxt_y, nxt_s = nxt
     x_pad, qz_pad = padded
