@@ -16,8 +16,10 @@ loop, :mod:`treadsim_kernels.advance_points`).
 While the child compiles, one status line goes to the logger ``treadsim_kernels.compile``
 (level INFO, set on that logger so that it shows under a root logger at WARNING, as the
 command line's): "compiling the numerical kernels (first run, ~N s) ...", with N the
-seconds the same kinds took the last time they were compiled here (kept beside the
-caches, :data:`TIMES_FILE`), else :data:`EXPECTED_S`. A cache hit logs nothing.
+seconds the same kinds of the same kernel source took the last time they were compiled
+here (kept beside the caches, :data:`TIMES_FILE`), else :data:`EXPECTED_S` scaled by how
+fast this machine compiled other sources or kinds (:func:`expected_seconds`). A cache hit
+logs nothing.
 """
 
 from __future__ import annotations
@@ -34,9 +36,10 @@ import numba
 import numpy as np
 
 from . import layout as L
+from ._cache import source_digest
 from .elastic import VARIANT_KINDS, VARIANTS
 
-__all__ = ["KINDS", "ensure_compiled", "compile_here"]
+__all__ = ["KINDS", "ensure_compiled", "compile_here", "expected_seconds"]
 
 logger = logging.getLogger(__name__)
 status = logging.getLogger("treadsim_kernels.compile")
@@ -64,7 +67,9 @@ kernel compiled as one, before the variants, 74.6 s the same hour); ``thermal`` 
 (38.3 s while its row functions were compiled for a signed and an unsigned row index)."""
 
 TIMES_FILE = "treadsim-compile-times.json"
-"""Seconds each kind took to compile the last time, in the folder that holds the caches."""
+"""The last compile of each kind, in the folder that holds the caches: ``{kind:
+{"seconds": s, "expected": EXPECTED_S[kind] then, "digest": kernel source digest}}``
+(older files held ``{kind: seconds}``; such entries are not used)."""
 
 CHILD_FLAG = "TREADSIM_KERNELS_COMPILING"
 """Set in the child: it compiles, and does not start another child."""
@@ -88,8 +93,7 @@ def ensure_compiled(kinds: tuple[str, ...] = ("rigid", "elastic"),
     missing = [k for k in kinds if not _marker(k).exists()]
     if not missing:
         return 0.0
-    times = _load_times()
-    expected = sum(times.get(k, EXPECTED_S.get(k, 30.0)) for k in missing)
+    expected = expected_seconds(missing, _load_times(), source_digest())
     status.info("compiling the numerical kernels (first run, ~%.0f s) ...", expected)
     t0 = time.perf_counter()
     env = {**os.environ, CHILD_FLAG: "1"}
@@ -109,20 +113,56 @@ def _times_path() -> Path:
     return Path(numba.config.CACHE_DIR).parent / TIMES_FILE
 
 
-def _load_times() -> dict[str, float]:
-    """The recorded compile times per kind [s] ({} when none or unreadable)."""
+def expected_seconds(kinds, records: dict[str, dict], digest: str) -> float:
+    """Estimated seconds to compile ``kinds`` of the kernel source ``digest``, from the
+    ``records`` of :data:`TIMES_FILE`: a kind's last time when it was of this source;
+    else its :data:`EXPECTED_S` times this machine's speed, the median over the records
+    of other sources or kinds of their seconds over the estimate they had
+    (``expected``); EXPECTED_S alone without such records. (A kernel change can halve a
+    kind's compile time: its time before would be a poor estimate.)"""
+    factors = sorted(r["seconds"] / r["expected"] for r in records.values()
+                     if r.get("expected", 0.0) > 0.0)
+    speed = 1.0
+    if factors:
+        mid = len(factors) // 2
+        speed = factors[mid] if len(factors) % 2 else 0.5 * (factors[mid - 1] + factors[mid])
+    total = 0.0
+    for kind in kinds:
+        record = records.get(kind, {})
+        if record.get("digest") == digest:
+            total += record["seconds"]
+        else:
+            total += EXPECTED_S.get(kind, 30.0) * speed
+    return total
+
+
+def _load_times() -> dict[str, dict]:
+    """The records of :data:`TIMES_FILE` by kind, each with ``seconds`` [s], ``expected``
+    [s] and ``digest`` ({} when none or unreadable; entries of another form are left
+    out)."""
     try:
         times = json.loads(_times_path().read_text())
     except (OSError, ValueError):
         return {}
-    return {k: float(v) for k, v in times.items() if isinstance(v, (int, float))} \
-        if isinstance(times, dict) else {}
+    if not isinstance(times, dict):
+        return {}
+    records = {}
+    for kind, record in times.items():
+        if (isinstance(record, dict) and isinstance(record.get("digest"), str)
+                and all(isinstance(record.get(key), (int, float)) and record[key] >= 0.0
+                        for key in ("seconds", "expected"))):
+            records[kind] = {"seconds": float(record["seconds"]),
+                             "expected": float(record["expected"]),
+                             "digest": record["digest"]}
+    return records
 
 
 def _record_time(kind: str, seconds: float) -> None:
-    """Keep ``seconds`` as the compile time of ``kind`` (best effort)."""
+    """Keep ``seconds`` as the compile time of ``kind`` of this kernel source (best
+    effort)."""
     times = _load_times()
-    times[kind] = round(seconds, 2)
+    times[kind] = {"seconds": round(seconds, 2), "expected": EXPECTED_S.get(kind, 30.0),
+                   "digest": source_digest()}
     try:
         _times_path().parent.mkdir(parents=True, exist_ok=True)
         _times_path().write_text(json.dumps(times, sort_keys=True) + "\n")
