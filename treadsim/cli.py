@@ -44,6 +44,7 @@ from collections.abc import Callable, Sequence  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
+from .blas import one_thread_environment  # noqa: E402
 from .errors import TreadsimError  # noqa: E402
 from .output_paths import ResultNotSaved, os_error_text  # noqa: E402
 
@@ -54,6 +55,7 @@ EXIT_BROKEN_PIPE = 141
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``treadsim`` command with ``argv`` (default: the command line); the exit code."""
+    one_thread_environment()        # before NumPy and SciPy load their BLAS (treadsim.blas)
     with interrupts.handling():
         args = argparse.Namespace(verbose=False)
         try:

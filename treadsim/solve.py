@@ -15,7 +15,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from . import interrupts
+from . import blas, interrupts
 from ._version import __version__
 from .errors import ScenarioError
 from .result import Result, RunStats, Status, TestResult, worst_status
@@ -53,14 +53,15 @@ def solve(scenario: Scenario, *, method: str | None = None, threads: int | None 
         kernel compilation, and returns the points completed so far (no test when none)
         with ``status`` "interrupted". The run's status is the most severe of its tests'
         (:func:`treadsim.result.worst_status`: interrupted, failed, ill-posed, success),
-        its message that of the first test with that status.
+        its message that of the first test with that status. NumPy's and SciPy's BLAS
+        run on one thread during the call (:mod:`treadsim.blas`).
 
     Raises:
         ScenarioError: the method cannot honour the scenario (checked before solving).
     """
     from .points import steady_points
 
-    with interrupts.handling():
+    with interrupts.handling(), blas.one_thread():     # small matrices (treadsim.blas)
         solver = _method(scenario, method, threads=threads, **options)
         _check(scenario, solver)
         solver.warn(scenario)
