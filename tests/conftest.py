@@ -1,10 +1,16 @@
 """Shared test inputs: compound A's scenario text, written once by
 :mod:`treadsim.validation.builders` (k_b 7.6 N/mm^2, a 3.7 mm, b 9 mm, mu 1.2)."""
 
-import pytest
-from hypothesis import HealthCheck, settings
+from treadsim.blas import one_thread_environment
 
-from treadsim.validation.builders import scenario_text, steady_test
+# BLAS on one thread, as the treadsim command runs it (treadsim.blas): set before NumPy and
+# SciPy load theirs (the tests of that module set their own counts)
+one_thread_environment()
+
+import pytest  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
+
+from treadsim.validation.builders import scenario_text, steady_test  # noqa: E402
 
 # the property tests assert values, not speed: no per-example deadline and no health check
 # on slow input generation (this machine's two cores are shared; timing is benchmarked)
