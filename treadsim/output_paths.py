@@ -5,9 +5,10 @@
   the target is not a folder, not a dangling link, not under ``/proc``, ``/sys`` or
   ``/dev``; its folder exists (or can be created) and a file can be created there.
 * :func:`publish_bytes` writes a file's bytes to a unique temporary name beside the
-  target (``tempfile``), syncs it and renames it into place; a signal is held back
-  meanwhile (:func:`treadsim.interrupts.deferred`) and the temporary file is removed on
-  every failure, so the target is the complete file or untouched.
+  target (created with the permissions the umask gives a new file), syncs it and renames
+  it into place; a signal is held back meanwhile (:func:`treadsim.interrupts.deferred`)
+  and the temporary file is removed on every failure, so the target is the complete file
+  or untouched.
 * :class:`ResultNotSaved`: an OS error after the work was done (ENOSPC, EACCES, EROFS,
   EIO ...), one line naming the file: exit 1, not "bad input".
 """
@@ -17,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import secrets
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -123,12 +125,21 @@ def check_output_folder(folder: Path, what: str = "plots folder") -> None:
 @contextlib.contextmanager
 def temporary_beside(target: Path) -> Iterator[Path]:
     """A unique, new temporary file name in the folder of ``target`` (the folder is
-    created if needed); the file is removed at the end unless it was renamed away."""
+    created if needed); the file is removed at the end unless it was renamed away.
+
+    The file is created with the permissions the process's umask gives a new file
+    (``0o666 & ~umask``, as ``open`` would), so that the file renamed onto the target has
+    them too (``tempfile.mkstemp`` creates its files readable by their owner alone)."""
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    while True:
+        tmp = target.parent / f".{target.name}.{secrets.token_hex(6)}.tmp"
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        break
     os.close(fd)
-    tmp = Path(name)
     try:
         yield tmp
     finally:

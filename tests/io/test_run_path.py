@@ -7,6 +7,8 @@ none is copied from the code's own output.
 
 import hashlib
 import math
+import os
+import stat
 import tomllib
 from datetime import datetime
 from pathlib import Path
@@ -382,6 +384,23 @@ def test_existing_file_needs_overwrite(tmp_path):
     assert back.scenario_name == "passenger-tire-flat"
     assert back.scenario_text == read_text(PASSENGER)
     assert [p.name for p in tmp_path.iterdir()] == ["A.h5"]
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
+def test_files_get_the_permissions_of_the_umask(tmp_path, umask, mode):
+    # as a file opened for writing would: 0o666 without the umask's bits (a results file
+    # readable by the owner alone was what a temporary file's 0o600 gave it)
+    from treadsim.output_paths import publish_bytes
+
+    before = os.umask(umask)
+    try:
+        new = publish_bytes(b"x", tmp_path / "new.bin", overwrite=False)
+        replaced = publish_bytes(b"y", new, overwrite=True)
+        result = treadsim.write_result(solved(COMPOUND_A), tmp_path / "A.h5")
+    finally:
+        os.umask(before)
+    for path in (new, replaced, result):
+        assert stat.S_IMODE(path.stat().st_mode) == mode, path
 
 
 # --------------------------------------------------------------------------- 7. Ctrl-C
