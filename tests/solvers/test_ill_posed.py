@@ -142,6 +142,26 @@ def test_advice_is_the_margin_bound_by_hand():
     assert well_posedness_margin(enough, enough.test[0]) >= 1.0
 
 
+def test_a_loss_factor_no_scenario_accepts_is_not_advised():
+    """v_c ten times smaller (0.05 m/s): slope 12 s/m, the least damping q 12 - k dt =
+    5.845e6 -> 5.9e6 N s/m^3 (5.86e6 -> 5.9e6 on any grid), which at 139 Hz is the loss
+    factor 2 pi 139 5.9e6 / k = 12.2 -> 13, above the 10 that tread.loss_factor accepts:
+    the advice gives the damping alone, and a scenario with that damping is well posed."""
+    steep = EXPONENTIAL.replace('v_c = "0.5 m/s"', 'v_c = "0.05 m/s"')
+    scenario = treadsim.loads_scenario(scenario_text(100, STEADY, friction=steep,
+                                                     pressure='"uniform"'))
+    c = Q_UNIFORM * (1.2 - 0.6) / 0.05 - K_AREA * DT
+    assert round_up(c) == 5.9e6 and round_up(2 * math.pi * 139 * 5.9e6 / K_AREA) == 13
+    assert damping_advice(scenario, scenario.test[0]) == (
+        "give tread.damping >= 5.9e6 N*s/m^3 for a margin >= 1 on this grid (5.9e6 N*s/m^3 "
+        "on any grid); as a loss factor that is 13 at 139 Hz, more than tread.loss_factor "
+        "accepts (10: rubber's tan(delta) peaks near 2): mu may fall too steeply with speed")
+    damped = treadsim.loads_scenario(scenario_text(
+        100, STEADY, friction=steep, pressure='"uniform"',
+        tread_extra='damping = "5.9e6 N*s/m^3"'))
+    assert well_posedness_margin(damped, damped.test[0]) >= 1.0
+
+
 def test_the_advised_damping_removes_chatter_and_half_of_it_does_not(caplog):
     """The same scenario with 1.05 times the advised damping: no warning, no chatter,
     success; with half of it: the check warns, the bristles chatter and the test is

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..grid import build_grid
+from ..scenario_ranges import MAX_LOSS_FACTOR
 from ..scenario_schema import Friction, Scenario, SteadyTest, TransientTest
 
 __all__ = ["max_falling_slope", "well_posedness_margin", "ill_posed_warning", "DAMPING_ADVICE",
@@ -142,8 +143,10 @@ def minimal_damping(scenario: Scenario,
 def damping_advice(scenario: Scenario, test: SteadyTest | TransientTest) -> str:
     """What to give for a well-posed test, e.g. ``"give tread.damping >= 2.1e6 N*s/m^3
     (or tread.loss_factor >= 0.12 at 10 Hz) for a margin >= 1 on this grid (2.3e6 on any
-    grid)"``; values rounded up to two digits. :data:`DAMPING_ADVICE` when the damping
-    given is enough by the margin (or mu does not fall), yet the bristles chatter."""
+    grid)"``; values rounded up to two digits; the loss factor only when it is one a
+    scenario accepts (at most ``scenario_ranges.MAX_LOSS_FACTOR``), else the damping alone
+    and why. :data:`DAMPING_ADVICE` when the damping given is enough by the margin (or mu
+    does not fall), yet the bristles chatter."""
     need = minimal_damping(scenario, test)
     have = scenario.tread.damping_per_area(scenario.contact.half_width)
     if need is None or need.on_grid <= have:
@@ -152,9 +155,16 @@ def damping_advice(scenario: Scenario, test: SteadyTest | TransientTest) -> str:
     f = float(f"{need.frequency:.3g}")
     k = scenario.tread.stiffness_per_area(scenario.contact.half_width)
     eta = round_up(2.0 * math.pi * f * c / k)
+    any_grid = f"({format_number(round_up(need.any_grid))} N*s/m^3 on any grid)"
+    if eta > MAX_LOSS_FACTOR:       # a loss factor no scenario accepts: the damping alone
+        return (f"give tread.damping >= {format_number(c)} N*s/m^3 for a margin >= 1 on "
+                f"this grid {any_grid}; as a loss factor that is {format_number(eta)} at "
+                f"{format_number(f)} Hz, more than tread.loss_factor accepts "
+                f"({format_number(MAX_LOSS_FACTOR)}: rubber's tan(delta) peaks near 2): mu "
+                f"may fall too steeply with speed")
     return (f"give tread.damping >= {format_number(c)} N*s/m^3 (or tread.loss_factor >= "
             f"{format_number(eta)} at {format_number(f)} Hz) for a margin >= 1 on this grid "
-            f"({format_number(round_up(need.any_grid))} N*s/m^3 on any grid)")
+            f"{any_grid}")
 
 
 def round_up(x: float, digits: int = 2) -> float:
