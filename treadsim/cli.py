@@ -341,6 +341,9 @@ def _validate(args: argparse.Namespace) -> int:
             f"--sizes must be integers like 50,100,200 (got {args.sizes!r})") from None
     if len(sizes) < 2 or any(s < 4 for s in sizes):
         raise TreadsimError(f"--sizes needs at least two grids of n_x >= 4 (got {args.sizes!r})")
+    if sizes != sorted(set(sizes)):         # an order of convergence needs finer grids
+        raise TreadsimError(f"--sizes must increase, each grid finer than the one before "
+                            f"(got {args.sizes!r})")
     if args.threads:
         import numba
         numba.set_num_threads(args.threads)

@@ -83,3 +83,14 @@ def test_run_with_verbose_after_the_command_solves(tmp_path, compound_a_text):
     out = tmp_path / "s.h5"
     assert main(["run", str(scenario), "-o", str(out), "--no-plots", "-v"]) == 0
     assert out.exists()
+
+
+@pytest.mark.parametrize("sizes", ["50,50", "100,50", "50,100,100", "50,200,100"])
+def test_sizes_that_do_not_increase_are_bad_input_before_any_case(sizes, capsys, monkeypatch):
+    # an order of convergence from two equal grids is 0, from a coarser one negative:
+    # refused (exit 2, one line) instead of run for a minute and reported as failures
+    monkeypatch.setattr(validate, "run_validation", lambda *a, **k: pytest.fail("ran"))
+    assert main(["validate", "--sizes", sizes]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"treadsim: --sizes must increase, each grid finer than the one before "
+                   f"(got {sizes!r})"]
