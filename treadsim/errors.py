@@ -35,7 +35,8 @@ class ScenarioError(TreadsimError):
         where = ""
         if self.file:
             where = f"{self.file}:{self.line}: " if self.line else f"{self.file}: "
-        subject = f"{self.key} " if self.key else ""
+        # "machine.track_radius, disk_radius and ..." : no space before a comma
+        subject = (f"{self.key}{'' if self.detail[:1] in ',;' else ' '}" if self.key else "")
         return f"{where}{subject}{self.detail}"
 
     def located(self, file: str | None, line: int | None = None) -> ScenarioError:

@@ -301,6 +301,9 @@ def _first_error(exc: ValidationError, text: str, source: str) -> ScenarioError:
         return ScenarioError("is required but missing", file=source, key=dotted(loc), line=line)
     if kind in ("value_error", "assertion_error"):
         detail = str(err["ctx"]["error"]) if "ctx" in err else err["msg"]
+        named = _named_in_table(text, loc, detail)
+        if named is not None:           # a check of a table across its keys
+            loc, detail, line = named
     elif kind == "literal_error":
         detail = f"must be {err['ctx']['expected']} (got {quoted(err['input'])})"
     elif kind == "union_tag_invalid":
@@ -314,6 +317,33 @@ def _first_error(exc: ValidationError, text: str, source: str) -> ScenarioError:
         msg = err["msg"].replace("Input should be", "must be")
         detail = f"{msg[0].lower()}{msg[1:]} (got {quoted(err['input'])})"
     return ScenarioError(detail, file=source, key=dotted(loc) or None, line=line)
+
+
+_WORD = re.compile(r"[a-z_][a-z0-9_]*")
+
+
+def _named_in_table(text: str, loc: tuple[str | int, ...], detail: str
+                    ) -> tuple[tuple[str | int, ...], str, int | None] | None:
+    """For an error of a whole table whose message starts with one of its keys (``mu
+    must be a single number for law 'coulomb'`` of ``[friction]``): that key as the
+    error's key, the rest as its detail, and the line of the first key of the table the
+    message names that is written in the file (else the table's line); None otherwise.
+    Gives ``friction.mu must be ...`` at the line of ``mu``, not ``friction mu must be
+    ...`` at the line of ``[friction]``."""
+    keys = {k for m in _model_at(loc) for k in m.model_fields} - _HIDDEN_KEYS
+    first = _WORD.match(detail)
+    if not loc or first is None or first.group(0) not in keys:
+        return None
+    key = (*loc, first.group(0))
+    lines = text.splitlines()
+    line = None
+    for word in [first.group(0), *_WORD.findall(detail[first.end():])]:
+        found = _find_line(text, (*loc, word)) if word in keys else None
+        k = _KEY.match(lines[found - 1]) if found else None
+        if k and k.group(1) == word:
+            line = found
+            break
+    return key, detail[first.end():].lstrip(), line or _find_line(text, loc)
 
 
 _NAMED_KEY = re.compile(r"\b([a-z_][a-z0-9_]*(?:\[\d+\])?(?:\.[a-z_][a-z0-9_]*(?:\[\d+\])?)+)")

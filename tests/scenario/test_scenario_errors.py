@@ -109,7 +109,7 @@ CASES = [
      "s.toml:21: machine kind \"lat100\" needs track_radius (disk centre to contact centre), "
      "e.g. track_radius = \"100 mm\""),
     (sub('law = "coulomb"', 'law = "exponential"'),
-     "s.toml:17: friction mu is not a parameter of law 'exponential' "
+     "s.toml:19: friction.mu is not a parameter of law 'exponential' "
      "(it takes: mu_static, mu_kinetic, v_c, exponent)"),
     # contradictory with the closed form
     (sub('law = "coulomb"\nmu = 1.2', 'law = "static-kinetic"\nmu_static = 1.2\nmu_kinetic = 0.8'),
@@ -135,7 +135,7 @@ CASES = [
      "s.toml:27: test[0].load 130 N lies outside the measured range of "
      "contact.half_length.load [35, 115] N; extend the table"),
     (sub('half_length = "3.7 mm"', 'half_length = { load = ["35 N"], length = ["3.0 mm", "4 mm"] }'),
-     "s.toml:10: contact.half_length load and length must have the same number of values "
+     "s.toml:10: contact.half_length.load and length must have the same number of values "
      "(got 1 and 2)"),
     # names, TOML syntax, duplicates
     (add('\n[[test]]\nname = "alpha-sweep"\nspeed = "1 m/s"\nload = "65 N"\n'),
@@ -145,10 +145,10 @@ CASES = [
      "space (got 'a/b')"),
     (sub("mu = 1.2", "mu = "), "s.toml:19: is not valid TOML: Invalid value (at line 19, column 6)"),
     (sub('kind = "flat"', 'kind = "flat"\ntrack_radius = "1 m"'),
-     "s.toml:21: machine track_radius, disk_radius and disk_centre apply only to kind \"lat100\""),
+     "s.toml:23: machine.track_radius, disk_radius and disk_centre apply only to kind \"lat100\""),
     # relations between keys
     (sub('kind = "flat"', 'kind = "lat100"\ntrack_radius = "200 mm"'),
-     "s.toml:21: machine track_radius (0.2 m) must be smaller than the disk radius (0.175 m)"),
+     "s.toml:23: machine.track_radius (0.2 m) must be smaller than the disk radius (0.175 m)"),
     (sub('kind = "flat"', 'kind = "lat100"\ntrack_radius = "5 mm"'),
      "s.toml:23: machine.track_radius (0.005 m) must exceed contact.half_width (0.009 m): the disk "
      "centre would lie under the contact"),
@@ -160,7 +160,7 @@ CASES = [
      's.toml:32: carcass.hub_radius (0.05 m) must be smaller than wheel.radius (0.041 m) for '
      'estimate = "grosch-wheel"'),
     (sub('law = "coulomb"\nmu = 1.2', 'law = "static-kinetic"\nmu_static = 0.8\nmu_kinetic = 1.2'),
-     "s.toml:17: friction mu_kinetic (1.2) must not exceed mu_static (0.8)"),
+     "s.toml:20: friction.mu_kinetic (1.2) must not exceed mu_static (0.8)"),
     (sub('half_width = "9 mm"', 'half_width = "12 mm"'),
      "s.toml:11: contact.half_width (0.012 m) is more than half the wheel width (0.019 m)"),
     (add("slip_ratio = -1.0\n"),

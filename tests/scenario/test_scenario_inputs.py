@@ -152,7 +152,7 @@ def test_huge_counts_are_refused(compound_a_text):
         "s.toml:28: test[0].slip_angle sweep num must be at most 10000 (got "
         "9223372036854775807); split the sweep into several tests")
     grid = bristle(compound_a_text) + "\n[grid]\nnx = 100000\nny = 100000\n"
-    assert error(grid) == "s.toml:30: grid nx * ny must be at most 1e+09 (got 1e+10)"
+    assert error(grid) == "s.toml:31: grid.nx * ny must be at most 1e+09 (got 1e+10)"
 
 
 def test_exponents_are_bounded_where_the_kernels_overflow(compound_a_text):
@@ -165,7 +165,7 @@ def test_exponents_are_bounded_where_the_kernels_overflow(compound_a_text):
     power = ('half_length = { reference_load = "65 N", reference = "3.7 mm", '
              'exponent = 1e6 }')
     assert error(sub(text, 'half_length = "3.7 mm"', power)).startswith(
-        "s.toml:10: contact.half_length exponent must be in (0, 2] (got 1000000.0)")
+        "s.toml:10: contact.half_length.exponent must be in (0, 2] (got 1000000.0)")
     wear = ('\n[wear]\nabradability = "0.05 mm^3/(N*m)"\nenergy_exponent = 1e6\n'
             'reference_work_per_area = "100 J/m^2"\n')
     assert error(text + wear).startswith("s.toml:32: wear.energy_exponent must be <= 4 (got "

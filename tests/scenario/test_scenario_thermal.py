@@ -169,29 +169,29 @@ def test_pressure_keys_apply_to_every_law():
 
 FRICTION_ERRORS = [
     (sub("mu = 1.2", 'mu = 1.2\nreference_temperature = "40 degC"'),
-     "s.toml:16: friction reference_temperature does not apply to law 'coulomb': its mu does "
+     "s.toml:19: friction.reference_temperature does not apply to law 'coulomb': its mu does "
      "not depend on the sliding speed, so the WLF shift of the speed (mu(a_T v)) leaves it "
      "unchanged; use a speed-dependent law (exponential, treadsim, table, grosch)"),
     (friction('law = "static-kinetic"\nmu_static = 1.2\nmu_kinetic = 0.8\nwlf_c1 = 8.86'),
-     "s.toml:16: friction wlf_c1 does not apply to law 'static-kinetic': its mu does not "
+     "s.toml:20: friction.wlf_c1 does not apply to law 'static-kinetic': its mu does not "
      "depend on the sliding speed, so the WLF shift of the speed (mu(a_T v)) leaves it "
      "unchanged; use a speed-dependent law (exponential, treadsim, table, grosch)"),
     (sub("mu = 1.2", "mu = 1.2\nmu_0 = 0.6"),
-     "s.toml:16: friction mu_0 is not a parameter of law 'coulomb' (it takes: mu)"),
-    (friction(GROSCH.replace("\nwidth = 1.5", "")), "s.toml:16: friction law 'grosch' needs width"),
+     "s.toml:19: friction.mu_0 is not a parameter of law 'coulomb' (it takes: mu)"),
+    (friction(GROSCH.replace("\nwidth = 1.5", "")), "s.toml:17: friction.law 'grosch' needs width"),
     (friction(GROSCH.replace("mu_peak = 1.3", "mu_peak = 0.5")),
-     "s.toml:16: friction mu_peak (0.5) must be >= mu_0 (0.6): the master curve rises from its "
+     "s.toml:19: friction.mu_peak (0.5) must be >= mu_0 (0.6): the master curve rises from its "
      "low-speed value mu_0 to its peak"),
     (friction(GROSCH.replace("width = 1.5", "width = 0")),
      "s.toml:21: friction.width must be > 0 (got 0)"),
     (friction(GROSCH.replace('v_peak = "2 cm/s"', 'v_peak = "0 m/s"')),
      "s.toml:20: friction.v_peak must be > 0 m/s (got 0 m/s)"),
     (friction(GROSCH.replace('\nreference_temperature = "40 degC"', '\ntemperature = "20 degC"')),
-     "s.toml:16: friction temperature needs reference_temperature (the temperature of the "
+     "s.toml:22: friction.temperature needs reference_temperature (the temperature of the "
      "master curve); without it mu does not depend on temperature"),
     # T_ref - C2 = 313.15 - 101.6 = 211.55 K; at T = 203.15 K: 101.6 + 203.15 - 313.15 = -8.4 K
     (friction(GROSCH + '\ntemperature = "-70 degC"'),
-     "s.toml:16: friction wlf_c2 + (temperature - reference_temperature) must be > 0 K (got "
+     "s.toml:23: friction.wlf_c2 + (temperature - reference_temperature) must be > 0 K (got "
      "-8.4 K at temperature = 203.15 K): the WLF shift diverges at reference_temperature - "
      "wlf_c2 = 211.55 K"),
     (friction(GROSCH + '\nwlf_c2 = "101.6 degC"'),
@@ -200,10 +200,10 @@ FRICTION_ERRORS = [
      "= 374.75 K); write '101.6 K' or '101.6 delta_degC')"),
     (friction(GROSCH + "\nwlf_c1 = -8.86"), "s.toml:23: friction.wlf_c1 must be > 0 (got -8.86)"),
     (sub("mu = 1.2", "mu = 1.2\npressure_exponent = 0.3"),
-     "s.toml:16: friction pressure_exponent needs reference_pressure, the q_z at which mu takes "
+     "s.toml:19: friction.pressure_exponent needs reference_pressure, the q_z at which mu takes "
      "the law's values: mu (q_z / reference_pressure)^(-n)"),
     (sub("mu = 1.2", 'mu = 1.2\nreference_pressure = "0.3 MPa"'),
-     "s.toml:16: friction reference_pressure needs pressure_exponent (n in "
+     "s.toml:19: friction.reference_pressure needs pressure_exponent (n in "
      "mu (q_z / reference_pressure)^(-n))"),
     (sub("mu = 1.2", 'mu = 1.2\npressure_exponent = 1.0\nreference_pressure = "0.3 MPa"'),
      "s.toml:19: friction.pressure_exponent must be in [0, 1): the friction stress mu q_z ~ "
@@ -265,17 +265,17 @@ THERMAL_ERRORS = [
     (BASE + '\n[thermal]\nmodel = "flash"\nsurface_temperatur = "20 degC"\n',
      "s.toml:31: unknown key thermal.surface_temperatur; did you mean 'surface_temperature'?"),
     (BASE + '\n[thermal]\nmodel = "flash"\nsurface_temperature = "20 degC"\n',
-     's.toml:29: thermal bulk = "equilibrium" needs convection'),
+     's.toml:29: thermal.bulk = "equilibrium" needs convection'),
     (BASE + FIXED.replace('initial_temperature = "30 degC"\n', ""),
-     's.toml:29: thermal bulk = "fixed" needs initial_temperature'),
+     's.toml:31: thermal.bulk = "fixed" needs initial_temperature'),
     (BASE + FIXED + 'convection = "20 W/(m^2*K)"\n',
-     's.toml:29: thermal convection does not apply to bulk = "fixed" (it takes: '
+     's.toml:34: thermal.convection does not apply to bulk = "fixed" (it takes: '
      'initial_temperature)'),
     (BASE + EQUILIBRIUM + 'dwell = "60 s"\n',
-     's.toml:29: thermal dwell does not apply to bulk = "equilibrium" (it takes: convection, '
+     's.toml:35: thermal.dwell does not apply to bulk = "equilibrium" (it takes: convection, '
      'ambient_temperature, tread_depth)'),
     (BASE + EQUILIBRIUM.replace('"20 W/(m^2*K)"', '"0 W/(m^2*K)"'),
-     's.toml:29: thermal convection must be > 0 W/(m^2*K) for bulk = "equilibrium": it is '
+     's.toml:31: thermal.convection must be > 0 W/(m^2*K) for bulk = "equilibrium": it is '
      "the tread's only heat sink outside the contact, so without it no periodic steady state "
      "exists (got 0)"),
     (BASE + EQUILIBRIUM.replace('"20 W/(m^2*K)"', '"-1 W/(m^2*K)"'),
@@ -338,7 +338,7 @@ def test_wear_exponent_with_its_reference():
 
 @pytest.mark.parametrize("table,expected", [
     ('abradability = "0.05 mm^3/(N*m)"\nenergy_exponent = 1.3',
-     "s.toml:29: wear energy_exponent = 1.3 needs reference_work_per_area (w_ref in "
+     "s.toml:31: wear.energy_exponent = 1.3 needs reference_work_per_area (w_ref in "
      "abradability * w_ref * (w / w_ref)^n, so that abradability keeps its unit)"),
     ('abradability = "-0.05 mm^3/(N*m)"',
      "s.toml:30: wear.abradability must be > 0 m^3/(N*m) (got -5e-11 m^3/(N*m))"),
