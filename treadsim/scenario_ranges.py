@@ -113,9 +113,11 @@ def _friction_exponent(v: Any) -> float:
     return x
 
 
-def _grid_int(v: Any) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-        raise ValueError(f"must be an integer >= 1 (got {quoted(v)})")
+def _grid_int(v: Any, least: int = 1) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ValueError(f"must be an integer >= {least} (got {quoted(v)})")
+    if v < 1:
+        raise ValueError(f"must be >= {least} (got {quoted(v)})")
     return v
 
 
@@ -131,15 +133,15 @@ MAX_GRID_CELLS = 10**9
 separately, this only keeps the counts to sizes arrays can have."""
 
 
-def _cells(v: Any) -> int:
-    n = _grid_int(v)
+def _cells(v: Any, least: int = 1) -> int:
+    n = _grid_int(v, least)
     if n > MAX_GRID_CELLS:
         raise ValueError(f"must be at most {MAX_GRID_CELLS:.0e} (got {quoted(n)})")
     return n
 
 
 def _nx(v: Any) -> int:
-    n = _cells(v)
+    n = _cells(v, MIN_NX)
     if n < MIN_NX:
         raise ValueError(f"must be >= {MIN_NX} (got {n}): a bristle is carried from the cell "
                          f"where it enters to the next one; give >= {COARSE_NX} for forces "

@@ -304,3 +304,12 @@ def test_mutations_of_a_shipped_scenario_name_their_line():
 def test_the_shipped_scenarios_still_load():
     for path in sorted((Path(__file__).parents[2] / "scenarios").glob("*.toml")):
         loads_scenario(path.read_text(encoding="utf-8"), source=path.name)
+
+
+@pytest.mark.parametrize("value, got", [('"hundred"', "'hundred'"), ("100.5", "100.5"),
+                                        ("inf", "inf"), ("0", "0")])
+def test_the_least_nx_is_the_same_in_every_message(compound_a_text, value, got):
+    # grid.nx needs 2 cells (MIN_NX) whatever is wrong with the value given
+    grid = bristle(compound_a_text) + f"\n[grid]\nnx = {value}\n"
+    message = error(grid)
+    assert message.startswith("s.toml:31: grid.nx must be ") and f"= 2 (got {got}" in message
