@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+import re
 from collections.abc import Iterable
 
 from .quoting import QUOTE_LIMIT, quoted, shorten
@@ -59,6 +60,17 @@ class ResultsFileError(TreadsimError):
         self.where = where
         self.detail = detail
         super().__init__(f"{file}: {where}: {detail}" if where else f"{file}: {detail}")
+
+
+_COMMA_NUMBER = re.compile(r"\s*[-+]?\d+,\d+\s*")
+
+
+def comma_hint(value: object) -> str:
+    """``": a decimal comma? use 1.2"`` for a string that is a number written with a
+    decimal comma (``"1,2"``), else ``""``."""
+    if isinstance(value, str) and _COMMA_NUMBER.fullmatch(value):
+        return f": a decimal comma? use {value.strip().replace(',', '.')}"
+    return ""
 
 
 def did_you_mean(word: str, choices: Iterable[str]) -> str:

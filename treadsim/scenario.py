@@ -70,6 +70,22 @@ def loads_scenario(text: str, source: str = "<string>") -> Scenario:
 
 # --------------------------------------------------------------------------- TOML
 
+_BARE_DECIMAL_COMMA = re.compile(r"=\s*[-+]?\d+,\d+\s*(#.*)?$")
+"""``mu = 0,5``: a number with a decimal comma, unquoted (not TOML)."""
+
+
+def _comma_hint(text: str, line: int | None) -> str:
+    """``"; a decimal comma? use 0.5"`` when the line of a TOML error holds a value
+    written with a decimal comma, else ``""``."""
+    lines = text.splitlines()
+    if line is None or not 1 <= line <= len(lines):
+        return ""
+    m = _BARE_DECIMAL_COMMA.search(lines[line - 1])
+    if m is None:
+        return ""
+    value = m.group(0)[1:].split("#", 1)[0].strip()
+    return f"; a decimal comma? use {value.replace(',', '.')}"
+
 
 MAX_NESTING = 16
 """Deepest nesting of arrays and inline tables read (a scenario needs 3: a list of sweep
@@ -91,8 +107,8 @@ def _parse_toml(text: str, source: str) -> dict[str, Any]:
     except tomllib.TOMLDecodeError as exc:
         m = re.search(r"\(at line (\d+), column \d+\)", str(exc))
         line = int(m.group(1)) if m else None
-        raise ScenarioError(f"is not valid TOML: {shorten(str(exc))}", file=source,
-                            line=line) from None
+        raise ScenarioError(f"is not valid TOML: {shorten(str(exc))}{_comma_hint(text, line)}",
+                            file=source, line=line) from None
     except RecursionError:
         raise ScenarioError("nests arrays or inline tables too deeply", file=source,
                             line=_too_deep(text, 0)) from None

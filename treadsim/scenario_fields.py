@@ -12,7 +12,7 @@ from typing import Annotated, Any
 from pydantic import BaseModel, BeforeValidator, ConfigDict
 
 from . import units as u
-from .errors import quoted
+from .errors import comma_hint, quoted
 from .physical_limits import check_limit
 
 
@@ -33,7 +33,7 @@ def _positive(v: float, unit: str = "") -> float:
 
 def _number(v: Any) -> float:
     if isinstance(v, bool) or not isinstance(v, int | float):
-        raise ValueError(f"must be a plain number (got {quoted(v)})")
+        raise ValueError(f"must be a plain number (got {quoted(v)}{comma_hint(v)})")
     if isinstance(v, int) and abs(v) > FLOAT_MAX_INT:
         raise ValueError(f"must be a number within the range of a float, about 1.8e308 "
                          f"(got {quoted(v)})")

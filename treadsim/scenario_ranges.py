@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import AfterValidator, BeforeValidator, Field
 
 from . import units as u
-from .errors import quoted
+from .errors import comma_hint, quoted
 from .physical_limits import check_limit
 from .scenario_fields import _number, _positive
 
@@ -195,7 +195,7 @@ def _slip_ratio(value: Any) -> Any:
         return "free"
     if isinstance(value, str):
         raise ValueError(f'must be a number, a list, a sweep table or "free" (got '
-                         f'{quoted(value)})')
+                         f'{quoted(value)}{comma_hint(value)})')
     parsed = _sweep(None, False).func(value)
     _kappa(min(parsed), min(parsed))
     _kappa(max(parsed), max(parsed))

@@ -174,6 +174,15 @@ CASES = [
      "s.toml:10: contact.half_length.cornering_stiffness must be a cornering stiffness with a "
      "unit, e.g. '210 N/rad' (got '500 N', which has no angle unit: write it per rad or per "
      "deg, they differ 57-fold)"),
+    # a decimal comma in a plain number: quoted, unquoted (not TOML), in a test
+    (sub("mu = 1.2", 'mu = "1,2"'),
+     "s.toml:19: friction.mu must be a plain number (got '1,2': a decimal comma? use 1.2)"),
+    (sub("mu = 1.2", "mu = 0,5"),
+     "s.toml:19: is not valid TOML: Expected newline or end of document after a statement (at "
+     "line 19, column 7); a decimal comma? use 0.5"),
+    (add('slip_ratio = "-0,05"\n'),
+     "s.toml:29: test[0].slip_ratio must be a number, a list, a sweep table or \"free\" (got "
+     "'-0,05': a decimal comma? use -0.05)"),
     (sub('half_length = "3.7 mm"', "half_length = 3.7"),
      "s.toml:10: contact.half_length must be a length with a unit, e.g. '41 mm' (got the bare number 3.7)"),
 ]
