@@ -14,6 +14,7 @@ import logging
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 from numpy.typing import NDArray
 
 from treadsim.result import TestResult
@@ -276,7 +277,33 @@ def _theoretical_slip_axis(ax, test: TestResult, swept: tuple[str, ...]) -> None
             return sig / np.maximum(1.0 - sig, 1e-3)
         name = r"theoretical slip $\sigma_x = \kappa/(1+\kappa)$ [-]"
     top = ax.secondary_xaxis("top", functions=(forward, inverse))
+    top.xaxis.set_major_locator(SpacedLocator(ax, inverse))
     top.set_xlabel(name)
+
+
+class SpacedLocator(MaxNLocator):
+    """Ticks of a secondary axis (``MaxNLocator``'s, in its own values) without those that
+    fall closer than ``gap`` of the primary axis's span to the tick kept before them: on
+    a top axis of tan(alpha) over alpha, 1.25, 1.5 and 1.75 lie within a few degrees and
+    their labels ran into each other. ``inverse`` maps the secondary values to the
+    primary coordinate of ``ax``."""
+
+    def __init__(self, ax, inverse, gap: float = 0.08) -> None:
+        super().__init__(nbins="auto", steps=[1, 2, 2.5, 5, 10])
+        self._primary, self._inverse, self._gap = ax, inverse, gap
+
+    def tick_values(self, vmin: float, vmax: float) -> NDArray[np.float64]:
+        ticks = np.asarray(super().tick_values(vmin, vmax), dtype=np.float64)
+        lo, hi = sorted(self._primary.get_xlim())
+        least = self._gap * (hi - lo)
+        kept: list[float] = []
+        last = -np.inf
+        for tick in ticks:
+            at = float(self._inverse(tick))
+            if at - last >= least:
+                kept.append(float(tick))
+                last = at
+        return np.asarray(kept)
 
 
 _INPUT_PANEL = (("slip_angle", "C0"), ("slip_ratio", "C1"), ("camber", "C4"))

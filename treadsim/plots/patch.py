@@ -9,11 +9,15 @@ row (the closed form, uniform across the width) is drawn as a profile along x.
 
 from __future__ import annotations
 
+import re
+import textwrap
 from pathlib import Path
 
 import numpy as np
+from matplotlib import rcParams
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties
 from matplotlib.patches import Patch, Rectangle
 from numpy.typing import ArrayLike, NDArray
 
@@ -94,8 +98,28 @@ def patch_figure(fields: ContactFields, index: int = -1, title: str = "") -> Fig
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]  (rolling direction, leading edge +a on the right)")
     ax.set_ylabel("y [mm]")
-    ax.set_title(title or "contact patch")
+    ax.set_title(fitted_title(title or "contact patch", fig))
     return fig
+
+
+def fitted_title(title: str, fig: Figure, size_pt: float | None = None) -> str:
+    """``title`` with each line wrapped to the width of ``fig`` (a title longer than a
+    narrow map, e.g. of a Grosch wheel's contact 7.4 x 18 mm, was cut off at both sides),
+    for a font of ``size_pt`` [pt] (default: the axes title's); a character is taken as
+    0.6 of the font size wide, a little more than most of DejaVu Sans's."""
+    if size_pt is None:
+        size_pt = FontProperties(size=rcParams["axes.titlesize"]).get_size_in_points()
+    chars = max(16, int(0.9 * fig.get_figwidth() * 72.0 / (0.6 * size_pt)))
+    lines = []
+    for line in title.split("\n"):
+        # "V = 3.7 km/h" stays on one line: no break around " = " or before a unit
+        kept = _NUMBER_UNIT.sub("\\1\u00a0", line.replace(" = ", "\u00a0=\u00a0"))
+        wrapped = textwrap.fill(kept, chars, break_on_hyphens=False, break_long_words=False)
+        lines.append((wrapped or kept).replace("\u00a0", " "))
+    return "\n".join(lines)
+
+
+_NUMBER_UNIT = re.compile(r"(\d) (?=[A-Za-z\u00b0])")
 
 
 def row_patch_figure(fields: ContactFields, index: int = -1, title: str = "") -> Figure:

@@ -1,0 +1,43 @@
+"""Text that fits its figure: the title of a narrow contact-patch map is wrapped, the top
+axis of theoretical slip has no labels running into each other."""
+
+import math
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
+
+from treadsim.plots.curves import SpacedLocator
+from treadsim.plots.patch import fitted_title
+
+TITLE = ("lat100-compound-A: alpha-sweep (V = 3.7 km/h, F_z = 65 N)\n"
+         "point 60: alpha = 30 deg, kappa = 0")
+
+
+def test_a_long_title_is_wrapped_to_a_narrow_figure_and_keeps_every_word():
+    # 4.4 in at a 12 pt title: 0.9 * 4.4 * 72 / (0.6 * 12) = 39 characters a line
+    fig = Figure(figsize=(4.4, 6.0))
+    lines = fitted_title(TITLE, fig, size_pt=12.0).split("\n")
+    assert lines == ["lat100-compound-A: alpha-sweep", "(V = 3.7 km/h, F_z = 65 N)",
+                     "point 60: alpha = 30 deg, kappa = 0"]
+    assert all(len(line) <= 39 for line in lines)
+    assert " ".join(lines).split() == TITLE.split()
+    # a wide figure keeps the title's own lines
+    assert fitted_title(TITLE, Figure(figsize=(10.0, 6.0)), size_pt=12.0) == TITLE
+
+
+def test_ticks_of_tan_alpha_closer_than_the_gap_in_alpha_are_dropped(monkeypatch):
+    # the candidates 0, 0.25, .., 1.75 (given here, not matplotlib's choice); alpha from 0
+    # to 60 deg, gap 8 % of it = 4.8 deg; the tan ticks 0, 0.25, .., 1.75 lie
+    # at atan(.) = 0, 14.0, 26.6, 36.9, 45.0, 51.3, 56.3, 60.3 deg: 1.5 is 5.0 deg after
+    # 1.25, kept; 1.75 then 4.0 deg after 1.5, dropped
+    monkeypatch.setattr(MaxNLocator, "tick_values",
+                        lambda self, vmin, vmax: np.arange(8) * 0.25)
+    fig = Figure()
+    ax = fig.subplots()
+    ax.set_xlim(0.0, 60.0)
+    locator = SpacedLocator(ax, lambda s: np.degrees(np.arctan(s)), gap=0.08)
+    ticks = locator.tick_values(0.0, math.tan(math.radians(60.0)))
+    at = np.degrees(np.arctan(ticks))
+    assert np.all(np.diff(at) >= 4.8)
+    assert list(ticks) == [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5]
