@@ -167,9 +167,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("-o", "--output", type=Path,
                      help="results file (HDF5); default: <scenario file stem>.h5 in the "
                           "current folder")
-    run.add_argument("--plots", type=Path, metavar="DIR",
-                     help="folder for the plots; default: <output stem>_plots")
-    run.add_argument("--no-plots", action="store_true", help="write no plots")
+    plots = run.add_mutually_exclusive_group()
+    plots.add_argument("--plots", type=Path, metavar="DIR",
+                       help="folder for the plots; default: <output stem>_plots")
+    plots.add_argument("--no-plots", action="store_true", help="write no plots")
     run.add_argument("--overwrite", action="store_true",
                      help="replace an existing output and its plots")
     run.add_argument("--threads", type=int, default=None,
@@ -229,6 +230,8 @@ def _run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     out: Path = args.output or default_output(args.scenario)
+    if out.exists() and out.resolve() == Path(args.scenario).resolve():
+        raise TreadsimError(f"output {out} is the scenario file itself; give another -o")
     check_output_file(out, args.overwrite, "output")
     folder = None if args.no_plots else args.plots or out.with_name(f"{out.stem}_plots")
     if folder is not None:

@@ -530,6 +530,26 @@ def test_file_created_during_the_write_is_not_replaced(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["A.h5"]
 
 
+def test_the_scenario_file_is_never_the_output(tmp_path, capsys, monkeypatch):
+    # -o naming the scenario itself (even with --overwrite) would replace it with HDF5
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(read_text(COMPOUND_A))
+    monkeypatch.chdir(tmp_path)
+    for output in ("s.toml", str(scenario), "./s.toml"):
+        assert main(["run", "s.toml", "-o", output, "--overwrite", "--no-plots"]) == 2
+        assert capsys.readouterr().err.strip() == (
+            f"treadsim: output {Path(output)} is the scenario file itself; give another -o")
+    assert scenario.read_text() == read_text(COMPOUND_A)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
+
+
+def test_plots_and_no_plots_together_are_refused(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["run", str(COMPOUND_A), "--plots", "p", "--no-plots"])
+    assert stop.value.code == 2
+    assert "not allowed with argument --plots" in capsys.readouterr().err
+
+
 def test_unwritable_output_is_bad_input(tmp_path, capsys):
     """An output path under a regular file cannot be created: exit 2, one line."""
     blocker = tmp_path / "a_file"
