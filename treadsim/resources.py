@@ -476,11 +476,15 @@ def check_resources(scenario: Scenario, estimate: ScenarioEstimate | None = None
     peak = est.peak_bytes
     if limit is not None and peak > limit:
         t = est.worst()
+        advice = "use a coarser grid, fewer points or a shorter distance, or split the scenario"
+        key = t.key
+        if 2 * t.fields_bytes > peak:   # the contact fields of every point make it large
+            advice = f"give fields = false in test {t.name!r}, or {advice}"
+            key = f"test[{t.index}].fields"
         raise ScenarioError(
             f"makes the run need about {format_bytes(peak)} of memory (test {t.name!r}: "
             f"{_breakdown(t)}), more than the limit of {format_bytes(limit)} ({source}); "
-            "use a coarser grid, fewer points or a shorter distance, or split the scenario",
-            key=t.key)
+            f"{advice}", key=key)
     return est
 
 

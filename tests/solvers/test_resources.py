@@ -152,6 +152,24 @@ def test_many_points_refused_at_the_sweep_line(monkeypatch):
         treadsim.loads_scenario(text, source="s.toml")
 
 
+def test_fields_that_make_the_run_large_are_named_with_fields_false(monkeypatch):
+    # 1000 points with fields on a 100 x 10 grid: about 1000 x 1000 x 73 B = 73 MB of
+    # fields against ~0.1 MB of state; refused at the fields line, with the way out
+    monkeypatch.setenv("TREADSIM_MEMORY_LIMIT", "10 MB")
+    tests = steady_test(slip_angle='{ start = "0 deg", stop = "10 deg", num = 1000 }',
+                        extra="fields = true\n")
+    text = _text(100, 10, tests)
+    est = estimate_scenario(read_only(text, "s.toml")).tests[0]
+    assert est.fields_bytes > 0.9 * est.peak_bytes
+    line = next(i for i, s in enumerate(text.splitlines(), 1) if s == "fields = true")
+    with pytest.raises(ScenarioError) as info:
+        treadsim.loads_scenario(text, source="s.toml")
+    msg = str(info.value)
+    assert msg.startswith(f"s.toml:{line}: test[0].fields makes the run need about ")
+    assert msg.endswith("; give fields = false in test 'sweep', or use a coarser grid, fewer "
+                        "points or a shorter distance, or split the scenario")
+
+
 def test_long_transient_refused_at_its_distance(monkeypatch):
     monkeypatch.setenv("TREADSIM_MEMORY_LIMIT", "100 MB")
     text = _text(100, 10, transient_test("1 km"))
