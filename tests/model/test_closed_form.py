@@ -282,3 +282,17 @@ def test_monotone_up_to_sliding(t1, t2, p):
     assert float(cf.force(lo, kb, a, mu, fz)) <= float(cf.force(hi, kb, a, mu, fz))
     assert float(cf.stationary_fraction(lo, kb, a, mu, fz)) >= float(
         cf.stationary_fraction(hi, kb, a, mu, fz))
+
+
+def test_closed_form_names_the_bristle_tables_it_does_not_use(compound_a_text):
+    import treadsim
+    from treadsim.solvers import get_method
+
+    method = get_method("closed-form")
+    plain = treadsim.loads_scenario(compound_a_text)
+    assert not any("does not use" in line for line in method.advice(plain))
+    text = compound_a_text.replace("[machine]", "[grid]\nny = 50\n\n[steady_state]\n"
+                                   "tolerance = 1e-6\n\n[machine]")
+    lines = method.advice(treadsim.loads_scenario(text, source="cf.toml"))
+    assert ("cf.toml: solver 'closed-form' does not use [grid] and [steady_state] (the "
+            "bristle solver's grid and steady-state iteration)") in lines

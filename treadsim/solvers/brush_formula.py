@@ -83,11 +83,18 @@ class ClosedForm(Method):
                        "it has no camber model")
 
     def advice(self, scenario: Scenario) -> list[str]:
-        """On the LAT100: the slip is taken at the contact centre."""
-        if scenario.machine.kind != "lat100":
-            return []
-        return [f"{scenario.source_path or scenario.name}: solver 'closed-form' uses the slip "
-                "at the contact centre on the LAT100 and ignores the disk curvature"]
+        """On the LAT100: the slip is taken at the contact centre. Tables of the bristle
+        solver alone ([grid], [steady_state]) given in the file are not used."""
+        where = scenario.source_path or scenario.name
+        lines = []
+        unused = [f"[{t}]" for t in ("grid", "steady_state") if t in scenario.model_fields_set]
+        if unused:
+            lines.append(f"{where}: solver 'closed-form' does not use {' and '.join(unused)} "
+                         "(the bristle solver's grid and steady-state iteration)")
+        if scenario.machine.kind == "lat100":
+            lines.append(f"{where}: solver 'closed-form' uses the slip at the contact centre "
+                         "on the LAT100 and ignores the disk curvature")
+        return lines
 
     def solve_test(self, scenario: Scenario, test: SteadyTest | TransientTest,
                    progress: Progress | None = None) -> TestResult:
