@@ -27,7 +27,7 @@ def test_one_thread_limits_every_loaded_blas_and_restores_the_counts():
         assert set(_blas_threads()) == {2}
 
 
-def test_a_solve_runs_its_blas_on_one_thread(monkeypatch):
+def test_a_solve_runs_its_blas_on_one_thread(monkeypatch, compound_a_text):
     # the threads seen from inside the method's solve of a test
     seen = []
     method = type(get_method("closed-form"))
@@ -38,7 +38,7 @@ def test_a_solve_runs_its_blas_on_one_thread(monkeypatch):
 
     original = method.solve_test
     monkeypatch.setattr(method, "solve_test", solve_test)
-    scenario = treadsim.loads_scenario(SCENARIO)
+    scenario = treadsim.loads_scenario(compound_a_text)     # closed form
     with threadpool_limits(limits=2, user_api="blas"):
         result = treadsim.solve(scenario, method="closed-form")
         assert set(_blas_threads()) == {2}
@@ -63,25 +63,3 @@ def test_the_command_sets_one_thread_before_numpy_and_scipy_load_their_blas():
                          capture_output=True, text=True, check=True)
     assert set(json.loads(out.stdout)) == {2}
 
-
-SCENARIO = """
-[scenario]
-name = "blas"
-solver = "closed-form"
-[wheel]
-radius = "41 mm"
-width = "19 mm"
-[contact]
-half_length = "3.7 mm"
-half_width = "9 mm"
-[tread]
-kb = "7.6 N/mm^2"
-[friction]
-mu = 1.2
-[[test]]
-name = "alpha"
-kind = "steady"
-speed = "3.7 km/h"
-load = "65 N"
-slip_angle = { start = "0 deg", stop = "10 deg", num = 3 }
-"""
