@@ -23,17 +23,25 @@ from __future__ import annotations
 import os
 from contextlib import AbstractContextManager
 
-__all__ = ["BLAS_THREAD_VARIABLES", "one_thread", "one_thread_environment"]
+__all__ = ["BLAS_THREAD_VARIABLES", "USER_THREAD_VARIABLES", "one_thread",
+           "one_thread_environment"]
 
 BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 """Variables that set the threads of OpenBLAS and of MKL (a NumPy built on MKL)."""
 
+USER_THREAD_VARIABLES = (*BLAS_THREAD_VARIABLES, "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
+"""Variables by which a user sets a BLAS's threads (OpenBLAS also reads GotoBLAS's and,
+without its own, OpenMP's; MKL OpenMP's)."""
+
 
 def one_thread_environment() -> None:
     """One BLAS thread for every BLAS loaded from now on in this process and its children,
-    unless the environment sets its own count."""
+    unless the environment sets a count of its own (:data:`USER_THREAD_VARIABLES`; the
+    solves still run on one, :func:`one_thread`)."""
+    if any(os.environ.get(name) for name in USER_THREAD_VARIABLES):
+        return
     for name in BLAS_THREAD_VARIABLES:
-        os.environ.setdefault(name, "1")
+        os.environ[name] = "1"
 
 
 def one_thread() -> AbstractContextManager:

@@ -230,7 +230,7 @@ def _run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     out: Path = args.output or default_output(args.scenario)
-    if out.exists() and out.resolve() == Path(args.scenario).resolve():
+    if out.exists() and os.path.samefile(out, args.scenario):     # links, case-folding too
         raise TreadsimError(f"output {out} is the scenario file itself; give another -o")
     check_output_file(out, args.overwrite, "output")
     folder = None if args.no_plots else args.plots or out.with_name(f"{out.stem}_plots")

@@ -32,13 +32,20 @@ class ScenarioError(TreadsimError):
         self.detail = message
         super().__init__(self._format())
 
+    @property
+    def what(self) -> str:
+        """The key and the detail, without file and line: ``"friction.mu must be in (0, 5]
+        (got 7.0)"`` (no space before a comma: ``"machine.track_radius, disk_radius and
+        ..."``). For a message that quotes this error in another."""
+        if not self.key:
+            return self.detail
+        return f"{self.key}{'' if self.detail[:1] in ',;' else ' '}{self.detail}"
+
     def _format(self) -> str:
         where = ""
         if self.file:
             where = f"{self.file}:{self.line}: " if self.line else f"{self.file}: "
-        # "machine.track_radius, disk_radius and ..." : no space before a comma
-        subject = (f"{self.key}{'' if self.detail[:1] in ',;' else ' '}" if self.key else "")
-        return f"{where}{subject}{self.detail}"
+        return f"{where}{self.what}"
 
     def located(self, file: str | None, line: int | None = None) -> ScenarioError:
         """The same error attributed to ``file`` (and ``line``, if not already known)."""
@@ -62,15 +69,19 @@ class ResultsFileError(TreadsimError):
         super().__init__(f"{file}: {where}: {detail}" if where else f"{file}: {detail}")
 
 
-_COMMA_NUMBER = re.compile(r"\s*[-+]?\d+,\d+\s*")
+_COMMA_NUMBER = re.compile(r"\s*([-+]?\d+),(\d+)\s*")
 
 
-def comma_hint(value: object) -> str:
+def comma_hint(value: object, sep: str = ": ") -> str:
     """``": a decimal comma? use 1.2"`` for a string that is a number written with a
-    decimal comma (``"1,2"``), else ``""``."""
-    if isinstance(value, str) and _COMMA_NUMBER.fullmatch(value):
-        return f": a decimal comma? use {value.strip().replace(',', '.')}"
-    return ""
+    decimal comma (``"1,2"``), else ``""``; three digits after the comma may be a
+    thousands separator: ``": a decimal comma? use 1.234 (or 1234)"``."""
+    m = _COMMA_NUMBER.fullmatch(value) if isinstance(value, str) else None
+    if m is None:
+        return ""
+    whole, part = m.groups()
+    grouped = f" (or {whole}{part})" if len(part) == 3 else ""
+    return f"{sep}a decimal comma? use {whole}.{part}{grouped}"
 
 
 def did_you_mean(word: str, choices: Iterable[str]) -> str:

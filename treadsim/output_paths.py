@@ -19,6 +19,7 @@ import contextlib
 import errno
 import os
 import secrets
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -128,8 +129,9 @@ def temporary_beside(target: Path) -> Iterator[Path]:
     created if needed); the file is removed at the end unless it was renamed away.
 
     The file is created with the permissions the process's umask gives a new file
-    (``0o666 & ~umask``, as ``open`` would), so that the file renamed onto the target has
-    them too (``tempfile.mkstemp`` creates its files readable by their owner alone)."""
+    (``0o666 & ~umask``), or those of ``target`` when it is a file already, so that the
+    file renamed onto the target has the permissions writing the target with ``open``
+    would leave (``tempfile.mkstemp`` creates its files readable by their owner alone)."""
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     while True:
@@ -141,6 +143,8 @@ def temporary_beside(target: Path) -> Iterator[Path]:
         break
     os.close(fd)
     try:
+        if target.is_file():
+            os.chmod(tmp, stat.S_IMODE(target.stat().st_mode))
         yield tmp
     finally:
         with contextlib.suppress(FileNotFoundError):

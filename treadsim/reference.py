@@ -33,7 +33,7 @@ def closed_form_reference(scenario: Scenario) -> dict[str, TestResult]:
         try:
             method.check(single)
         except ScenarioError as err:
-            logger.info("no closed-form overlay for test %r: %s", test.name, err.detail)
+            logger.info("no closed-form overlay for test %r: %s", test.name, err.what)
             continue
         out[test.name] = method.solve_test(single, test)
     return out

@@ -22,7 +22,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from .errors import ScenarioError, did_you_mean, quoted, shorten
+from .errors import ScenarioError, comma_hint, did_you_mean, quoted, shorten
 from .scenario_fields import MAX_SIZE, MIN_SIZE
 from .scenario_schema import Scenario, SteadyTest, TransientTest
 from .scenario_thermal import SI_UNITS_BY_KEY
@@ -70,21 +70,19 @@ def loads_scenario(text: str, source: str = "<string>") -> Scenario:
 
 # --------------------------------------------------------------------------- TOML
 
-_BARE_DECIMAL_COMMA = re.compile(r"=\s*[-+]?\d+,\d+\s*(#.*)?$")
-"""``mu = 0,5``: a number with a decimal comma, unquoted (not TOML)."""
+_BARE_DECIMAL_COMMA = re.compile(r"=\s*([-+]?\d+,\d+)\s*$")
+"""``mu = 0,5``: a number with a decimal comma, unquoted (not TOML), after the comment
+is taken off."""
 
 
 def _comma_hint(text: str, line: int | None) -> str:
-    """``"; a decimal comma? use 0.5"`` when the line of a TOML error holds a value
-    written with a decimal comma, else ``""``."""
+    """``"; a decimal comma? use 0.5"`` when the line of a TOML error assigns a value
+    written with a decimal comma, else ``""`` (:func:`treadsim.errors.comma_hint`)."""
     lines = text.splitlines()
     if line is None or not 1 <= line <= len(lines):
         return ""
-    m = _BARE_DECIMAL_COMMA.search(lines[line - 1])
-    if m is None:
-        return ""
-    value = m.group(0)[1:].split("#", 1)[0].strip()
-    return f"; a decimal comma? use {value.replace(',', '.')}"
+    m = _BARE_DECIMAL_COMMA.search(lines[line - 1].split("#", 1)[0])
+    return comma_hint(m.group(1), "; ") if m else ""
 
 
 MAX_NESTING = 16

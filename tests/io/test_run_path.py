@@ -403,6 +403,17 @@ def test_files_get_the_permissions_of_the_umask(tmp_path, umask, mode):
         assert stat.S_IMODE(path.stat().st_mode) == mode, path
 
 
+def test_a_replaced_file_keeps_its_permissions(tmp_path):
+    # as writing over it with open would: a results file the user restricted stays so
+    from treadsim.output_paths import publish_bytes
+
+    target = publish_bytes(b"x", tmp_path / "own.bin", overwrite=False)
+    for mode in (0o600, 0o640, 0o444):
+        target.chmod(mode)
+        publish_bytes(b"y", target, overwrite=True)
+        assert stat.S_IMODE(target.stat().st_mode) == mode and target.read_bytes() == b"y"
+
+
 # --------------------------------------------------------------------------- 7. Ctrl-C
 
 

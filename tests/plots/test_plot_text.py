@@ -41,3 +41,24 @@ def test_ticks_of_tan_alpha_closer_than_the_gap_in_alpha_are_dropped(monkeypatch
     at = np.degrees(np.arctan(ticks))
     assert np.all(np.diff(at) >= 4.8)
     assert list(ticks) == [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5]
+
+
+def test_ticks_out_of_view_do_not_push_out_ticks_in_view(monkeypatch):
+    # a view of sigma from -1.3 to 1.3 (alpha -52 .. 52 deg): the candidate -1.4 lies out
+    # of view; kept first, it would drop -1.2 (6.1 deg after it, of a 104 deg span: gap
+    # 8.3 deg); without it -1.2 is the first tick
+    monkeypatch.setattr(MaxNLocator, "tick_values",
+                        lambda self, vmin, vmax: np.round(np.arange(-1.4, 1.41, 0.2), 10))
+    fig = Figure()
+    ax = fig.subplots()
+    ax.set_xlim(-52.43, 52.43)
+    locator = SpacedLocator(ax, lambda s: np.degrees(np.arctan(s)), gap=0.08)
+    ticks = locator.tick_values(-1.3, 1.3)
+    assert ticks[0] == -1.2 and ticks.max() <= 1.3
+
+
+def test_a_word_longer_than_a_line_is_broken():
+    fig = Figure(figsize=(3.0, 4.0))     # 0.9 * 3 * 72 / (0.6 * 12) = 27 characters
+    name = "x" * 40
+    lines = fitted_title(name, fig, size_pt=12.0).split("\n")
+    assert lines == ["x" * 27, "x" * 13]

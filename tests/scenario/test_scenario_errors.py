@@ -180,6 +180,12 @@ CASES = [
     (sub("mu = 1.2", "mu = 0,5"),
      "s.toml:19: is not valid TOML: Expected newline or end of document after a statement (at "
      "line 19, column 7); a decimal comma? use 0.5"),
+    (sub("mu = 1.2", 'mu = "1,250"'),          # three digits: maybe a thousands separator
+     "s.toml:19: friction.mu must be a plain number (got '1,250': a decimal comma? use 1.250 "
+     "(or 1250))"),
+    (sub("mu = 1.2", "mu = 1.2.3  # was = 1,2"),   # a comma in the comment is not the value
+     "s.toml:19: is not valid TOML: Expected newline or end of document after a statement (at "
+     "line 19, column 9)"),
     (add('slip_ratio = "-0,05"\n'),
      "s.toml:29: test[0].slip_ratio must be a number, a list, a sweep table or \"free\" (got "
      "'-0,05': a decimal comma? use -0.05)"),
@@ -266,3 +272,15 @@ def test_internal_error_is_one_line(monkeypatch, capsys):
     assert err == ("treadsim: internal error (ZeroDivisionError: float division by zero); "
                    "this is a bug in treadsim - rerun with -v for the traceback and report it")
 
+
+
+def test_what_is_the_key_and_the_detail_without_the_place():
+    from treadsim.errors import ScenarioError
+
+    err = ScenarioError("must be in (0, 5] (got 7.0)", file="w.toml", key="friction.mu", line=3)
+    assert err.what == "friction.mu must be in (0, 5] (got 7.0)"
+    assert str(err) == "w.toml:3: friction.mu must be in (0, 5] (got 7.0)"
+    comma = ScenarioError(", disk_radius and disk_centre apply only to kind \"lat100\"",
+                          key="machine.track_radius")
+    assert comma.what == 'machine.track_radius, disk_radius and disk_centre apply only to kind "lat100"'
+    assert ScenarioError("no tests").what == "no tests"

@@ -2,8 +2,10 @@
 (:mod:`treadsim.blas`)."""
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import scipy.linalg
@@ -45,21 +47,30 @@ def test_a_solve_runs_its_blas_on_one_thread(monkeypatch, compound_a_text):
     assert result.success and seen and all(set(threads) == {1} for threads in seen)
 
 
-def test_the_command_sets_one_thread_before_numpy_and_scipy_load_their_blas():
-    # a fresh interpreter without the variables: after the command's set-up both
-    # OpenBLAS copies (NumPy's, SciPy's) load with one thread; a count set by the user
-    # is kept
-    code = ("import treadsim.cli as cli; cli.one_thread_environment(); "
-            "import numpy, scipy.linalg, json; from threadpoolctl import threadpool_info; "
-            "print(json.dumps([p['num_threads'] for p in threadpool_info() "
-            "if p['user_api'] == 'blas']))")
-    env = {k: v for k, v in __import__("os").environ.items()
-           if k not in blas.BLAS_THREAD_VARIABLES}
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                         text=True, check=True)
-    threads = json.loads(out.stdout)
-    assert threads and set(threads) == {1}
-    out = subprocess.run([sys.executable, "-c", code], env={**env, "OPENBLAS_NUM_THREADS": "2"},
-                         capture_output=True, text=True, check=True)
-    assert set(json.loads(out.stdout)) == {2}
+SCENARIO = Path(__file__).parents[2] / "scenarios" / "lat100_compound_A.toml"
 
+CHILD = ("import json, sys; from treadsim.cli import main; "
+         "assert 'numpy' not in sys.modules; code = main(['check', sys.argv[1]]); "
+         "import scipy.linalg; from threadpoolctl import threadpool_info; "
+         "print(json.dumps([code] + [p['num_threads'] for p in threadpool_info() "
+         "if p['user_api'] == 'blas']), file=sys.stderr)")
+
+
+def _command_threads(**env: str) -> list[int]:
+    """The BLAS threads of a fresh interpreter after ``treadsim check`` ran in it (NumPy
+    loaded by the command, SciPy after it), with ``env`` over an environment without
+    any thread variable; the command's exit code first."""
+    clean = {k: v for k, v in os.environ.items() if k not in blas.USER_THREAD_VARIABLES}
+    out = subprocess.run([sys.executable, "-c", CHILD, str(SCENARIO)], env={**clean, **env},
+                         capture_output=True, text=True, check=True)
+    return json.loads(out.stderr.strip().splitlines()[-1])
+
+
+def test_the_command_runs_every_blas_on_one_thread_unless_the_user_set_a_count():
+    # both OpenBLAS copies (NumPy's, SciPy's) load with one thread after the command; a
+    # count of the user's, OpenBLAS's own or OpenMP's, is kept
+    code, *threads = _command_threads()
+    assert code == 0 and threads and set(threads) == {1}
+    for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
+        code, *threads = _command_threads(**{name: "2"})
+        assert code == 0 and set(threads) == {2}, name

@@ -159,3 +159,17 @@ def test_sensitivity_needs_the_sobol_design_and_no_constraints(study_dir: Path) 
         path.write_text(study_text(body, design=design, extra=extra), encoding="utf-8")
         with pytest.raises(ScenarioError, match=words):
             load_study(path)
+
+
+@pytest.mark.parametrize("table, what", [
+    ('{ law = "static-kinetic", mu_static = 0.8, mu_kinetic = 1.2 }',
+     "friction.mu_kinetic (1.2) must not exceed mu_static (0.8)"),
+    ('{ kind = "flat", track_radius = "100 mm" }',
+     'machine.track_radius, disk_radius and disk_centre apply only to kind "lat100"')])
+def test_an_invalid_combination_quotes_the_scenarios_error_with_its_key(
+        study_dir: Path, table: str, what: str) -> None:
+    key = what.split(".", 1)[0]
+    body = f'[[factor]]\nkey = "{key}"\nvalues = [{table}]\nlabels = ["x"]\n'
+    with pytest.raises(ScenarioError) as info:
+        _plan(study_dir, study_text(body))
+    assert str(info.value).endswith(f"): {what}")

@@ -282,8 +282,9 @@ def _theoretical_slip_axis(ax, test: TestResult, swept: tuple[str, ...]) -> None
 
 
 class SpacedLocator(MaxNLocator):
-    """Ticks of a secondary axis (``MaxNLocator``'s, in its own values) without those that
-    fall closer than ``gap`` of the primary axis's span to the tick kept before them: on
+    """Ticks of a secondary axis (``MaxNLocator``'s in view, in its own values) without
+    those that fall closer than ``gap`` of the primary axis's span to the tick kept before
+    them: on
     a top axis of tan(alpha) over alpha, 1.25, 1.5 and 1.75 lie within a few degrees and
     their labels ran into each other. ``inverse`` maps the secondary values to the
     primary coordinate of ``ax``."""
@@ -294,6 +295,9 @@ class SpacedLocator(MaxNLocator):
 
     def tick_values(self, vmin: float, vmax: float) -> NDArray[np.float64]:
         ticks = np.asarray(super().tick_values(vmin, vmax), dtype=np.float64)
+        low, high = sorted((vmin, vmax))
+        slack = 1e-9 * (high - low)
+        ticks = ticks[(ticks >= low - slack) & (ticks <= high + slack)]   # those in view
         lo, hi = sorted(self._primary.get_xlim())
         least = self._gap * (hi - lo)
         kept: list[float] = []

@@ -132,7 +132,7 @@ def _combination_error(spec: StudySpec, levels: tuple[Level, ...], err: Scenario
                         or err.key.replace("test[0].", "test.") == f.key):
             line = f.line
     return ScenarioError(f"gives a scenario that is not valid at ({which}): "
-                         f"{err.key + ' ' if err.key else ''}{err.detail}",
+                         f"{err.what}",
                          file=spec.source, key="factor", line=line)
 
 

@@ -176,7 +176,7 @@ class Evaluator:
             trial = ", ".join(f"{s.name} = {short(s.value(float(xi)))} {s.unit}".rstrip()
                               for s, xi in zip(self.specs, x, strict=True))
             raise Rejected(f"trial values rejected by the scenario ({trial}): "
-                           f"{err.detail}") from None
+                           f"{err.what}") from None
 
     def model(self, x: FloatArray) -> FloatArray:
         """The model forces [N] of every curve at ``x``, concatenated, shape (n,)."""
@@ -268,7 +268,7 @@ def fitted_text(base: Scenario, data: dict[str, Any], specs: list[ParameterSpec]
         if base_solver == method:
             raise
         log.warning("the fitted scenario does not validate with solver %r (%s); keeping "
-                    "solver %r", method, err.detail, base_solver)
+                    "solver %r", method, err.what, base_solver)
         d["scenario"]["solver"] = base_solver
         text = "\n".join(head) + "\n" + dumps_toml(d)
     return text
