@@ -30,6 +30,7 @@ from __future__ import annotations
 import codecs
 import csv
 import dataclasses
+import io
 import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -119,6 +120,7 @@ def read_rows(path: Path, error: ErrorFactory, decimal: str | None = None) -> Cs
     if decimal is not None and decimal not in DECIMALS:
         raise error(f"the decimal mark must be '.' or ',' (got {quoted(decimal)})")
     with fh:
+        fh = _lines_ended_by_newline(path, fh, error)
         separator = detect_separator(path, fh, error)
         fh.seek(0)
         if decimal == "," and separator == ",":
@@ -127,6 +129,26 @@ def read_rows(path: Path, error: ErrorFactory, decimal: str | None = None) -> Cs
                         "the cells with ';' or write the decimals with '.'")
         table = _parse(path, fh, error, separator)
     return table if separator == "," else _with_decimal(table, decimal, error)
+
+
+CR_ONLY_MAX_BYTES = 64 * 2**20
+"""Largest file with lines ended by a carriage return alone that is read (whole, to
+convert its line ends)."""
+
+
+def _lines_ended_by_newline(path: Path, fh: BinaryIO, error: ErrorFactory) -> BinaryIO:
+    """``fh``, or for a file whose lines end in a carriage return alone (classic Mac
+    OS; no newline in its first 64 KiB) its bytes with those as newlines (read whole, at
+    most :data:`CR_ONLY_MAX_BYTES`)."""
+    head = fh.read(65536)
+    fh.seek(0)
+    if b"\r" not in head or b"\n" in head:
+        return fh
+    data = fh.read(CR_ONLY_MAX_BYTES + 1)
+    if len(data) > CR_ONLY_MAX_BYTES:
+        raise error(f"{path}: lines ended by a carriage return alone, in a file larger than "
+                    f"{CR_ONLY_MAX_BYTES // 2**20} MiB (convert its line ends to newlines)")
+    return io.BytesIO(data.replace(b"\r", b"\n"))
 
 
 def detect_separator(path: Path, fh: BinaryIO, error: ErrorFactory) -> str:
@@ -143,8 +165,11 @@ def detect_separator(path: Path, fh: BinaryIO, error: ErrorFactory) -> str:
         return ","
     fits = []
     for sep in SEPARATORS:
-        counts = [_filled(row) for row in csv.reader(sample, delimiter=sep,
-                                                     skipinitialspace=True)]
+        try:
+            counts = [_filled(row) for row in csv.reader(sample, delimiter=sep,
+                                                         skipinitialspace=True)]
+        except csv.Error as exc:
+            raise error(f"{path}: not valid CSV ({exc})") from None
         if counts[0] >= 2 and all(c == counts[0] for c in counts[1:]):
             fits.append(sep)
     others = [s for s in fits if s != ","]

@@ -173,3 +173,25 @@ def test_the_limit_row_count_reads(tmp_path):
     slip = np.linspace(0.0, 20.0, n)
     rows = [f"{s:.9f}, {math.tanh(s / 3):.6f}" for s in slip]
     assert len(read_curve(write(tmp_path, rows))) == n
+
+
+@pytest.mark.parametrize("end", [b"\r\n", b"\r"])
+def test_lines_ended_by_crlf_or_a_carriage_return_alone_read_as_newlines(tmp_path, end):
+    # classic Mac OS ends lines with CR alone: the csv module saw one line with a newline
+    # character in an unquoted field (an internal error, exit 3); the same rows and line
+    # numbers as the file with newlines now
+    path = write(tmp_path)
+    plain = csv_rows.read_rows(path, TreadsimError)
+    path.write_bytes(path.read_bytes().replace(b"\n", end))
+    other = csv_rows.read_rows(path, TreadsimError)
+    assert (other.header, other.rows, other.lines) == (plain.header, plain.rows, plain.lines)
+    assert np.array_equal(read_curve(path).force, np.array([3.5 * k for k in range(6)]))
+
+
+def test_a_file_the_csv_module_cannot_read_is_one_line(tmp_path):
+    # a carriage return inside a line of a file of newlines: "new-line character seen in
+    # unquoted field" from the csv module, while the separator is detected
+    path = write(tmp_path, rows=[*ROWS[:2], "2, 7\r8", *ROWS[3:]])
+    with pytest.raises(TreadsimError) as err:
+        csv_rows.read_rows(path, TreadsimError)
+    assert str(err.value).startswith(f"{path}: not valid CSV (") and "\n" not in str(err.value)
