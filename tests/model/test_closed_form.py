@@ -294,5 +294,9 @@ def test_closed_form_names_the_bristle_tables_it_does_not_use(compound_a_text):
     text = compound_a_text.replace("[machine]", "[grid]\nny = 50\n\n[steady_state]\n"
                                    "tolerance = 1e-6\n\n[machine]")
     lines = method.advice(treadsim.loads_scenario(text, source="cf.toml"))
-    assert ("cf.toml: solver 'closed-form' does not use [grid] and [steady_state] (the "
-            "bristle solver's grid and steady-state iteration)") in lines
+    assert ("cf.toml: solver 'closed-form' does not use grid.ny and [steady_state] (the "
+            "bristle solver's rows and steady-state iteration)") in lines
+    # grid.nx alone is used: the cells of its fields
+    nx_only = compound_a_text.replace("[machine]", "[grid]\nnx = 40\n\n[machine]")
+    assert not any("does not use" in line
+                   for line in method.advice(treadsim.loads_scenario(nx_only)))

@@ -83,14 +83,16 @@ class ClosedForm(Method):
                        "it has no camber model")
 
     def advice(self, scenario: Scenario) -> list[str]:
-        """On the LAT100: the slip is taken at the contact centre. Tables of the bristle
-        solver alone ([grid], [steady_state]) given in the file are not used."""
+        """On the LAT100: the slip is taken at the contact centre. What the file gives for
+        the bristle solver alone (``grid.ny``, ``[steady_state]``) is not used (``grid.nx``
+        is: the cells of the closed form's fields)."""
         where = scenario.source_path or scenario.name
         lines = []
-        unused = [f"[{t}]" for t in ("grid", "steady_state") if t in scenario.model_fields_set]
+        unused = (["grid.ny"] if "ny" in scenario.grid.model_fields_set else []) + (
+            ["[steady_state]"] if "steady_state" in scenario.model_fields_set else [])
         if unused:
             lines.append(f"{where}: solver 'closed-form' does not use {' and '.join(unused)} "
-                         "(the bristle solver's grid and steady-state iteration)")
+                         "(the bristle solver's rows and steady-state iteration)")
         if scenario.machine.kind == "lat100":
             lines.append(f"{where}: solver 'closed-form' uses the slip at the contact centre "
                          "on the LAT100 and ignores the disk curvature")
