@@ -62,6 +62,11 @@ def test_existing_output_and_bad_input_are_refused_before_work(tmp_path, capsys)
     assert cli.main(_args(p, tmp_path / "new.html", "--params", "tread.nope")) == 2
     err = capsys.readouterr().err
     assert "[1/3]" not in err and not (tmp_path / "new.html").exists()
+    # a parameter given twice: refused at the check too, not after two fits
+    assert cli.main(_args(p, tmp_path / "new.html", "--params", "tread.kb,tread.kb")) == 2
+    err = capsys.readouterr().err
+    assert "[1/3]" not in err and "parameters repeat: tread.kb" in err
+    assert not (tmp_path / "new.html").exists()
     # a road scenario without a slip sweep
     road = tomllib.loads(p["road"].read_text())
     road["test"] = [{**road["test"][0], "slip_angle": "2 deg"}]

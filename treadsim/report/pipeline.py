@@ -104,6 +104,9 @@ def check_inputs(inputs: ReportInputs) -> ReportData:
     """
     if not inputs.params:
         raise ScenarioError("needs at least one parameter to fit (--params tread.kb,...)")
+    repeated = sorted({n for n in inputs.params if list(inputs.params).count(n) > 1})
+    if repeated:        # as the fits would refuse them, before any work
+        raise ScenarioError(f"parameters repeat: {', '.join(repeated)}")
     curves = [read_curve(p) for p in inputs.data]
     base = load_scenario(inputs.scenario)
     road = load_scenario(inputs.road)
