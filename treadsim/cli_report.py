@@ -74,6 +74,10 @@ def _report(args: argparse.Namespace) -> int:
     from .report import ReportInputs, build_page, check_inputs, run_pipeline
 
     refuse_existing(args.output, args.overwrite)
+    if args.output.suffix.lower() == ".pdf" and not args.pdf:    # the page is HTML
+        raise TreadsimError(f"-o {args.output}: the report page is HTML; give -o "
+                            f"{args.output.with_suffix('.html')} (and --pdf for a PDF beside "
+                            "it)")
     pdf = args.output.with_suffix(".pdf") if args.pdf else None
     if pdf is not None:
         from .report.pdf import find_chromium

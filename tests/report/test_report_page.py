@@ -62,6 +62,10 @@ def test_existing_output_and_bad_input_are_refused_before_work(tmp_path, capsys)
     assert cli.main(_args(p, tmp_path / "new.html", "--params", "tread.nope")) == 2
     err = capsys.readouterr().err
     assert "[1/3]" not in err and not (tmp_path / "new.html").exists()
+    # a .pdf output without --pdf would get the HTML page
+    assert cli.main(_args(p, tmp_path / "r.pdf")) == 2
+    assert "the report page is HTML; give -o " in capsys.readouterr().err
+    assert not (tmp_path / "r.pdf").exists()
     # a parameter given twice: refused at the check too, not after two fits
     assert cli.main(_args(p, tmp_path / "new.html", "--params", "tread.kb,tread.kb")) == 2
     err = capsys.readouterr().err
