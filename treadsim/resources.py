@@ -25,10 +25,11 @@ Counts (the bristle solver's drivers, :mod:`treadsim.solvers.bristle`), each giv
   test runs (:data:`RATES`), plus :data:`CALL_SECONDS` per kernel call, the heat
   model's own time per point (:data:`HEAT_SECONDS`) and a transient's Python time per
   step (:data:`TRANSIENT_STEP_SECONDS`). Measured against the shipped
-  scenarios (CPU time, one thread, 2026-12-16, machine loaded): lat100_compound_A 1.9 s
-  estimated / 0.77 s measured, lat100_compound_A_elastic alpha-sweep 2.2 / 2.5 s,
-  passenger_tire_flat 1.1 / 1.3 s, lat100_compound_A_thermal 10 / 10.3 s,
-  passenger_tire_thermal (alpha-sweep) 6.5 / 6.6 s: within a factor of 3.
+  scenarios (CPU time, one thread, the kernels compiled, 2026-12-25): lat100_compound_A
+  0.13 s estimated / 0.12 s measured, lat100_compound_A_elastic 0.18 / 0.15 s,
+  passenger_tire_flat 0.12 / 0.10 s, lat100_compound_A_thermal 0.29 / 0.24 s,
+  passenger_tire_thermal 0.98 / 0.65 s: within a factor of 1.6 (the rates below before
+  2026-12-25, two weeks of faster kernels and batched sweeps old, gave 10-15x).
 
 Memory (bytes; what the code allocates today, counted array by array):
 
@@ -66,15 +67,16 @@ x 10 (27028 steps), 20.9 / 20.7 MiB; elastic 200 x 20, 3 points, 411 / 415 KiB; 
 elastic 1 m transient, 8.43 / 8.34 MiB. The process itself (Python, NumPy, Numba, ~155
 MiB RSS) is not counted: the limit is of the memory still available.
 
-Rates: bristle updates per second of one thread, from ``python -m benchmarks`` of
-2026-12-13 07:55 UTC (``benchmarks/results/latest.json``, commit 4aa64b5, this 2-core
-KVM Xeon): rigid-coulomb 200x50 292.5 M/s, rigid-exponential 200x50 30.7 M/s, elastic-
-coulomb 200x50 61.9 M/s. The elastic kernel with a mu(v) law is not in that run: its
-rate is derived (elastic-coulomb x rigid-exponential / rigid-coulomb). The thermal kernel
-is not either: 1.83 M/s timed 2026-12-16 with ``treadsim.solve`` (CPU time, one thread,
-machine loaded) on ``scenarios/lat100_compound_A_thermal.toml``'s law and flash model at
-200 x 50, ``bulk = "fixed"``, 3 points of one pass each (6.03e6 updates in 3.29 s); the
-shipped thermal scenarios' time is mostly the heat model's (:data:`HEAT_SECONDS`). One
+Rates: bristle updates per second of one thread, from ``python -m benchmarks --contended``
+of 2026-12-25 10:11 UTC (``benchmarks/results/latest.json``, kernels of 3fd5d05, this
+2-core machine): rigid-coulomb 200x50 908 M/s, rigid-exponential 200x50 133 M/s,
+elastic-coulomb 200x50 534 M/s (the transient; a steady pass 886 M/s). The elastic kernel
+with a mu(v) law is not in that run: its rate is derived (elastic-coulomb x
+rigid-exponential / rigid-coulomb). The thermal kernel with a master curve is not either:
+3.1 M/s timed 2026-12-25 with ``treadsim.solve`` (CPU time, one thread) on
+``scenarios/lat100_compound_A_thermal.toml``'s law and flash model at 200 x 50, ``bulk =
+"fixed"``, 3 points of one pass each (6.03e6 updates in 1.92 s; the benchmark's thermal
+kernel with the exponential law: 25.8 M/s). One
 thread is assumed (the machine is shared); two threads run up to ~1.9x faster.
 """
 
@@ -109,11 +111,11 @@ LONG_RUN_SECONDS = 10.0
 """Runs estimated longer than this log their estimate before solving."""
 
 RATES: dict[str, float] = {
-    "rigid-coulomb": 292.5e6,    # benchmarks 2026-12-13, rigid-coulomb 200x50, 1 thread
-    "rigid-mu(v)": 30.7e6,       # benchmarks 2026-12-13, rigid-exponential 200x50, 1 thread
-    "elastic-coulomb": 61.9e6,   # benchmarks 2026-12-13, elastic-coulomb 200x50, 1 thread
-    "elastic-mu(v)": 6.5e6,      # derived: elastic-coulomb x rigid-exponential / rigid-coulomb
-    "thermal": 1.8e6,            # timed 2026-12-16, see the module docstring
+    "rigid-coulomb": 908e6,      # benchmarks 2026-12-25 10:11, rigid-coulomb 200x50, 1 thread
+    "rigid-mu(v)": 133e6,        # the same run, rigid-exponential 200x50, 1 thread
+    "elastic-coulomb": 534e6,    # the same run, elastic-coulomb 200x50 transient, 1 thread
+    "elastic-mu(v)": 78e6,       # derived: elastic-coulomb x rigid-exponential / rigid-coulomb
+    "thermal": 3.1e6,            # timed 2026-12-25, see the module docstring
 }
 """Bristle updates per second of one thread, by kernel kind (see the module docstring)."""
 CLOSED_FORM_SECONDS_PER_POINT = 1e-6
@@ -130,17 +132,21 @@ elastic scenarios take 4.0 and 4.4 on average, at most 8 (up to ``max_passes``).
 EXPECTED_EQUILIBRIUM_SOLVES = 8
 """Solves of a point with ``bulk = "equilibrium"``, expected: 7.4 per point in
 ``scenarios/passenger_tire_thermal.toml`` (up to ``MAX_EQUILIBRIUM_ITER + 1``)."""
-CALL_SECONDS = 2e-3
+CALL_SECONDS = 1e-4
 """Python time around one kernel call of a steady pass (setup, checks, bookkeeping),
-measured 2026-12-16 with the shipped scenarios at 100 x 10 (CPU time, machine loaded)."""
+measured 2026-12-25: 86 us a call in ``scenarios/lat100_compound_A.toml`` at 100 x 10
+(0.12 s of CPU for 426 points of two calls each, 0.047 s of it in the kernel; the points
+of a sweep run in batches since 2026-12-24; 2 ms on 2026-12-16)."""
 TRANSIENT_STEP_SECONDS = 20e-6
 """Python time per step of a transient outside the kernel (the programme and the slip field
 of each step, built one step at a time): 22 us measured 2026-12-16 (CPU, a 27028-step
 transient at 100 x 10, machine loaded)."""
-HEAT_SECONDS = {"fixed": 0.0, "equilibrium": 0.5, "history": 1.1}
+HEAT_SECONDS = {"fixed": 0.0, "equilibrium": 0.005, "history": 0.01}
 """CPU time per point of the tread's heat model outside the kernels [s] (periodic solves,
-revolution marches), measured 2026-12-16: ``scenarios/passenger_tire_thermal.toml``
-(equilibrium) and ``scenarios/lat100_compound_A_thermal.toml`` (history, 30 s dwell)."""
+revolution marches), measured 2026-12-25 (BLAS on one thread, :mod:`treadsim.blas`):
+3.4 ms in ``scenarios/passenger_tire_thermal.toml`` (equilibrium), 6.9 ms in
+``scenarios/lat100_compound_A_thermal.toml`` (history, 30 s dwell); 0.5 and 1.1 s on
+2026-12-16, when BLAS's threads waited for each other."""
 
 STATE_BYTES_PER_BRISTLE = 8 + 8 + 1       # ex, ey float64; sliding uint8
 GRID_BYTES_PER_BRISTLE = 8                # pressure shape of each distinct half length

@@ -344,7 +344,7 @@ def _named_in_table(text: str, loc: tuple[str | int, ...], detail: str
     message names that is written in the file (else the table's line); None otherwise.
     Gives ``friction.mu must be ...`` at the line of ``mu``, not ``friction mu must be
     ...`` at the line of ``[friction]``."""
-    keys = {k for m in _model_at(loc) for k in m.model_fields} - _HIDDEN_KEYS
+    keys = {k for m in _model_at(loc) for k in m.model_fields} - {"source_text", "source_path"}
     first = _WORD.match(detail)
     if not loc or first is None or first.group(0) not in keys:
         return None

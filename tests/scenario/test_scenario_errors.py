@@ -106,7 +106,7 @@ CASES = [
      "s.toml:12: contact.pressure.kind must be 'parabolic', 'uniform', 'hertz', 'power' or 'map' "
      "(got 'triangular')"),
     (sub('kind = "flat"', 'kind = "lat100"'),
-     "s.toml:21: machine kind \"lat100\" needs track_radius (disk centre to contact centre), "
+     "s.toml:22: machine.kind \"lat100\" needs track_radius (disk centre to contact centre), "
      "e.g. track_radius = \"100 mm\""),
     (sub('law = "coulomb"', 'law = "exponential"'),
      "s.toml:19: friction.mu is not a parameter of law 'exponential' "
