@@ -57,6 +57,27 @@ def add_commands(sub: Any) -> None:
     collect.set_defaults(func=_collect)
 
 
+class _CheckBar:
+    """A progress bar on stderr while the runs of a study of more than :data:`BAR_RUNS`
+    are checked as scenarios (none for fewer: they take under a second)."""
+
+    BAR_RUNS = 400
+
+    def __init__(self) -> None:
+        self._bar = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if total <= self.BAR_RUNS:
+            return
+        if self._bar is None:
+            from tqdm import tqdm
+            self._bar = tqdm(total=total, desc="checking the runs", unit="run",
+                             file=sys.stderr, leave=False)
+        self._bar.update(done - self._bar.n)
+        if done >= total:
+            self._bar.close()
+
+
 def _check(args: argparse.Namespace) -> int:
     import os
 
@@ -65,7 +86,7 @@ def _check(args: argparse.Namespace) -> int:
     from .study.sensitivity import sensitivity_plan
     from .study.study_file import load_study
 
-    plan = expand(load_study(args.study))
+    plan = expand(load_study(args.study), checked=_CheckBar())
     n = len(plan.runs)
     workers = args.workers or os.cpu_count() or 1
     per_run = (estimate_scenario(plan.first).seconds if plan.first is not None else 0.0
@@ -105,7 +126,7 @@ def _run(args: argparse.Namespace) -> int:
     timeout = SCHEDULER_TIMEOUT if args.connect_timeout is None else args.connect_timeout
     if not timeout > 0:
         raise TreadsimError(f"--connect-timeout must be > 0 s (got {timeout:g})")
-    plan = expand(load_study(args.study))
+    plan = expand(load_study(args.study), checked=_CheckBar())
     _quiet_dask(args.verbose)
     bar = None if args.no_progress else _Bar(len(plan.runs), plan.spec.name)
     try:

@@ -173,3 +173,26 @@ def test_an_invalid_combination_quotes_the_scenarios_error_with_its_key(
     with pytest.raises(ScenarioError) as info:
         _plan(study_dir, study_text(body))
     assert str(info.value).endswith(f"): {what}")
+
+
+@pytest.mark.parametrize("design, extra, body, runs, key_line", [
+    # a 400 x 400 grid: 160,000 runs, refused at the design line (line 4)
+    ("grid", "", '[[factor]]\nkey = "tread.kb"\nvalues = [{kb}]\n\n[[factor]]\n'
+     'key = "friction.mu"\nvalues = [{mu}]\n', 160_000, 4),
+    # sobol of 10^6 samples: 2^20 = 1,048,576 runs, at the samples line (line 5)
+    ("sobol", "samples = 1000000\n", '[[factor]]\nkey = "friction.mu"\n'
+     'bounds = [0.8, 1.4]\n', 1_048_576, 5)])
+def test_a_design_of_more_than_max_runs_is_refused_before_any_run(
+        study_dir: Path, design, extra, body, runs, key_line, monkeypatch) -> None:
+    from treadsim.study import design as design_module
+
+    monkeypatch.setattr(design_module, "_levels", lambda *a: pytest.fail("levels built"))
+    kb = ", ".join(f'"{6 + i / 1000:.3f} N/mm^2"' for i in range(400))
+    mu = ", ".join(f"{0.8 + i / 1000:.3f}" for i in range(400))
+    text = study_text(body.format(kb=kb, mu=mu), design=design, extra=extra)
+    with pytest.raises(ScenarioError) as info:
+        _plan(study_dir, text)
+    key = "study.design" if design == "grid" else "study.samples"
+    assert str(info.value).endswith(
+        f"s.toml:{key_line}: {key} makes {runs:,} runs, more than the 100,000 a study may "
+        "have (fewer levels or samples, or several studies)")

@@ -90,6 +90,7 @@ def design_runs(spec: StudySpec) -> Design:
             of order (or not positive on a log scale), or a constraint that cannot be
             evaluated.
     """
+    _check_run_count(spec)
     shape = None
     if spec.design == "grid":
         per_factor = [_levels(spec, f) for f in spec.factors]
@@ -104,6 +105,35 @@ def design_runs(spec: StudySpec) -> Design:
     n = len(runs) // (len(spec.factors) + 2) if spec.sensitivity else 0
     return Design(runs=tuple(kept), dropped=len(runs) - len(kept), shape=shape,
                   saltelli_n=n)
+
+
+MAX_RUNS = 100_000
+"""Most runs a study may have (before its constraints): at 0.1-1 s a run, hours to days on
+a desktop; a design beyond it is refused before any run is built or checked."""
+
+
+def run_count(spec: StudySpec) -> int:
+    """The runs of ``spec``'s design before its constraints, counted without building them:
+    the product of the level counts (``grid``), the levels (``list``), ``samples``
+    (``lhs``), ``samples`` rounded up to a power of two (``sobol``), times (factors + 2)
+    with ``sensitivity``."""
+    if spec.design == "grid":
+        return math.prod(len(f.values) for f in spec.factors)
+    if spec.design == "list":
+        return len(spec.factors[0].values) if spec.factors else 0
+    if spec.design == "lhs":
+        return spec.samples
+    n = 2 ** max(0, math.ceil(math.log2(max(spec.samples, 1))))
+    return n * (len(spec.factors) + 2) if spec.sensitivity else n
+
+
+def _check_run_count(spec: StudySpec) -> None:
+    n = run_count(spec)
+    if n > MAX_RUNS:
+        key = "study.design" if spec.design in ("grid", "list") else "study.samples"
+        raise ScenarioError(f"makes {n:,} runs, more than the {MAX_RUNS:,} a study may have "
+                            "(fewer levels or samples, or several studies)", file=spec.source,
+                            key=key, line=spec.line_of(key.split(".", 1)[1]))
 
 
 def _levels(spec: StudySpec, f: Factor) -> list[Level]:

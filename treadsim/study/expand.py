@@ -24,6 +24,7 @@ import json
 import math
 import re
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -72,12 +73,15 @@ def si_unit(key: str) -> str:
     return SI_UNITS_BY_KEY.get(key) or _SI_UNITS.get(plain.rsplit(".", 1)[-1], "")
 
 
-def expand(spec: StudySpec, *, validate: bool | int = True) -> Plan:
+def expand(spec: StudySpec, *, validate: bool | int = True,
+           checked: Callable[[int, int], None] | None = None) -> Plan:
     """The runs of ``spec`` as scenarios.
 
     Args:
         validate: check every run as a scenario (True), only the first ``n`` (an int),
             or none (False; the runs are checked where they are solved).
+        checked: ``checked(done, total)`` after each run checked (progress; a run takes
+            ~2 ms to check).
 
     Raises:
         ScenarioError: the base scenario, a value or a combination is not valid.
@@ -116,6 +120,8 @@ def expand(spec: StudySpec, *, validate: bool | int = True) -> Plan:
             except ScenarioError as err:
                 raise _combination_error(spec, levels, err) from None
             first = first or scenario
+            if checked is not None:
+                checked(i + 1, limit)
         runs.append(Run(index=i, levels=levels, text=text,
                         hash=hashlib.sha256(text.encode("utf-8")).hexdigest()))
     return Plan(spec=spec, design=design, runs=tuple(runs), test=test, source=source,
