@@ -128,3 +128,38 @@ def test_a_failing_run_is_recorded_and_the_study_goes_on(study_dir: Path, client
                                                           (1, plan.runs[1].hash)]
     assert failures[0]["message"] == "diverged at point 3"
     assert failures[0]["levels"] == ["8"]
+
+
+def test_a_signal_while_a_finished_run_is_recorded_loses_no_run(study_dir: Path, client,
+                                                                 monkeypatch) -> None:
+    # both runs' files are written before the signal, which lands while the first is
+    # recorded (as while its result is fetched): the closing count is both, as the files
+    import os
+    import signal
+    import time
+
+    from study_builders import study_text
+
+    import treadsim.study.run as run_module
+
+    body = '[[factor]]\nkey = "friction.mu"\nvalues = [0.9, 1.1]\n'
+    (study_dir / "two.toml").write_text(study_text(body, design="list"), encoding="utf-8")
+    plan = expand(load_study(study_dir / "two.toml"))
+    out = study_dir / "two"
+    original = run_module._record
+    calls = []
+
+    def record(fut, run, summary, folder):
+        calls.append(run.index)
+        if len(calls) == 1:
+            deadline = time.monotonic() + 120.0
+            while len(list((out / RUNS).glob("*.h5"))) < 2:
+                assert time.monotonic() < deadline
+                time.sleep(0.01)
+            os.kill(os.getpid(), signal.SIGINT)
+        return original(fut, run, summary, folder)
+
+    monkeypatch.setattr(run_module, "_record", record)
+    summary = run_study(plan, out, client=client)
+    assert summary.interrupted and calls and len(calls) == 1
+    assert summary.done == len(list((out / RUNS).glob("*.h5"))) == 2

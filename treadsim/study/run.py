@@ -306,7 +306,11 @@ def run_study(plan: Plan, folder: Path, *, workers: int | None = None,
                                 retries=0)
             futures[fut] = r
         for fut in as_completed(list(futures)):
-            _record(fut, futures.pop(fut), summary, folder)
+            # recorded and taken off together: a signal between the two (while its result
+            # was fetched) lost a finished run from the closing line's count
+            with interrupts.deferred():
+                _record(fut, futures[fut], summary, folder)
+                del futures[fut]
             if progress is not None:
                 progress(summary.done, summary.failed, summary.remaining)
     except KeyboardInterrupt:
