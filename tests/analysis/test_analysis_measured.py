@@ -101,9 +101,11 @@ F = "slip_angle [deg], Fy [N], Mz [N*m]"
     (F, ROWS[:2] + ["2, , 0"] + ROWS[3:], META, "row 4, column 'Fy' is not a number"),
     (F, ROWS[:4], META, "has 4 data row(s); a curve needs at least 5"),
     (F, ROWS[:3] + ["1.5, 8, 0"] + ROWS[4:], META,
-     "column 'slip_angle' must be strictly monotone (increasing or decreasing); it is "
-     "not between data points 3 and 4"),
-    (F, ROWS[:3] + ["2, 8, 0"] + ROWS[4:], META, "not between data points 3 and 4"),
+     "curve.csv:6: column 'slip_angle' must be strictly monotone (increasing or "
+     "decreasing); it is not between lines 5 and 6 (2 then 1.5 [deg])"),
+    # as written, at the file's lines (a comment, the header, then the rows; was in rad,
+    # by data point)
+    (F, ROWS[:3] + ["2, 8, 0"] + ROWS[4:], META, "not between lines 5 and 6 (2 then 2 [deg])"),
 ])
 def test_bad_csv(tmp_path, header, rows, meta, message):
     with pytest.raises(ScenarioError) as err:

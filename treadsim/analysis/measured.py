@@ -262,11 +262,12 @@ def read_curve(path: str | Path, sidecar: str | Path | None = None,
     if not (np.all(steps > 0) or np.all(steps < 0)):
         sign0 = np.sign(steps[0])
         k = 0 if sign0 == 0 else int(np.nonzero(np.sign(steps) != sign0)[0][0])
+        column = header_columns(table)[kind][0]     # quoted as written, at their lines
+        first, second = (table.rows[i][column].strip() for i in (k, k + 1))
         raise ScenarioError(f"column {kind!r} must be strictly monotone (increasing or "
-                            f"decreasing); it is not between data points {k + 1} and "
-                            f"{k + 2} ({slip[k]:.6g} then {slip[k + 1]:.6g} "
-                            f"{'rad' if kind == 'slip_angle' else ''})".replace(" )", ")"),
-                            file=str(path))
+                            f"decreasing); it is not between lines {table.lines[k]} and "
+                            f"{table.lines[k + 1]} ({first} then {second} "
+                            f"[{header[kind]}])", file=str(path), line=table.lines[k + 1])
     _check_slip_range(slip, kind, header[kind], path)
     order = np.argsort(slip)
     moment = data["Mz"][order] if "Mz" in data else None
