@@ -95,6 +95,9 @@ def test_sobol_rounds_up_to_a_power_of_two(study_dir: Path) -> None:
      'values = ["6 N/mm^2"]\n[[factor]]\nkey = "friction.mu"\nvalues = [1.0, 1.2]\n', None,
      "the same number of values"),
     ('[study]\nscenario = "base.toml"\ndesgin = "grid"\n', 3, "study.desgin is not a known"),
+    # a level given twice, without labels: said of the values (was of labels not given)
+    ('[study]\nscenario = "base.toml"\n[[factor]]\nkey = "friction.mu"\nvalues = [1.0, 1.0]\n',
+     3, "factor[0].values must be distinct levels (a level given twice is one run twice)"),
 ])
 def test_study_file_errors_are_one_line_with_the_line(study_dir: Path, text: str,
                                                       line: int | None, words: str) -> None:

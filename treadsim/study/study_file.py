@@ -267,6 +267,9 @@ def _factor(err: _Errors, raw: Any, index: int, design: str, line: int | None) -
             raise err(f"{where}.labels", "one label per table (e.g. the compound names)",
                       None, line)
         labels = [v if isinstance(v, str) else repr(v) for v in values]
+        if len(set(labels)) != len(labels):     # the labels are the values themselves
+            raise err(f"{where}.values", "distinct levels (a level given twice is one run "
+                      "twice)", values, line)
     if (not isinstance(labels, list) or len(labels) != len(values)
             or not all(isinstance(s, str) for s in labels) or len(set(labels)) != len(labels)):
         raise err(f"{where}.labels", f"{len(values)} distinct strings, one per value",
