@@ -199,3 +199,17 @@ def test_a_design_of_more_than_max_runs_is_refused_before_any_run(
     assert str(info.value).endswith(
         f"s.toml:{key_line}: {key} makes {runs:,} runs, more than the 100,000 a study may "
         "have (fewer levels or samples, or several studies)")
+
+
+@pytest.mark.parametrize("where, body, line", [
+    # an unknown key set for every run: at its line in [set] (line 7, below [set])
+    ("set", '[set]\n"grid.nxx" = 100\n\n[[factor]]\nkey = "friction.mu"\nvalues = [1.0]\n', 7),
+    # an unknown factor key: at its factor's line (the [[factor]] header, line 6)
+    ("factor", '[[factor]]\nkey = "tread.kbb"\nvalues = ["7 N/mm^2"]\n', 6)])
+def test_an_unknown_key_of_the_study_is_reported_at_its_line(study_dir: Path, where, body,
+                                                              line) -> None:
+    with pytest.raises(ScenarioError) as info:
+        _plan(study_dir, study_text(body))
+    msg = str(info.value)
+    assert msg.startswith(f"{study_dir / 's.toml'}:{line}: factor gives a scenario that is "
+                          "not valid at (") and "unknown key" in msg, msg
