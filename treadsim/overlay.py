@@ -16,6 +16,7 @@ legend label and the title).
 from __future__ import annotations
 
 import logging
+from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -60,6 +61,7 @@ def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]],
     with a note; a t_p panel with nothing to draw (F_y = 0 everywhere) is left out.
     """
     first = tests[0][1]
+    measured_labels = measured_curve_labels(measured)
     if first.kind == "transient":
         xlabel, panels = "rolled distance [mm]", [("fy", "$F_y$ [N]", 1.0),
                                                   ("mz", "$M_z$ [N m]", 1.0),
@@ -98,10 +100,10 @@ def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]],
         for (label, x, ys), (_, test) in zip(curves, tests, strict=True):
             ill = test.status == Status.ILL_POSED
             ax.plot(x, ys[k], label=f"{label} (ill-posed)" if ill else label)
-        for curve in measured:
+        for curve, label in zip(measured, measured_labels, strict=True):
             what = {"fx": "force", "fy": "force", "mz": "moment"}.get(attr)
             if what is not None and first.kind != "transient":
-                draw_measured(ax, curve, what, _AXIS[curve.slip_kind][1], scale)
+                draw_measured(ax, curve, what, _AXIS[curve.slip_kind][1], scale, label=label)
         for _, test in tests:
             if mark_ill_posed(ax, test):
                 break
@@ -117,12 +119,21 @@ def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]],
                       fontsize="small", color="0.35")
     axes[0].legend(fontsize="small")
     axes[-1].set_xlabel(xlabel)
-    labels = [label for label, _ in tests] + [f"{c.compound} (measured)" for c in measured]
+    labels = [label for label, _ in tests] + measured_labels
     title = f"{name}: " + " vs ".join(labels)
     if any(t.status == Status.ILL_POSED for _, t in tests):
         title += f"\n({ILL_POSED_NOTE})"
     fig.suptitle(title)
     return fig
+
+
+def measured_curve_labels(measured: Sequence[MeasuredCurve]) -> list[str]:
+    """The legend name of each measured curve: ``"A (measured)"``, or with its file's name,
+    ``"A (lat100_A_alpha.csv)"``, where two curves are of one compound (their entries
+    were the same)."""
+    counts = Counter(c.compound for c in measured)
+    return [f"{c.compound} ({Path(c.source).name if counts[c.compound] > 1 else 'measured'})"
+            for c in measured]
 
 
 def measured_tests(curve: MeasuredCurve, names: dict[str, list[tuple[str, TestResult]]]

@@ -64,6 +64,19 @@ def test_measured_curve_is_drawn_as_points_with_its_band(solved):
     assert "A (measured)" in fig._suptitle.get_text()
 
 
+def test_two_curves_of_one_compound_are_named_by_their_files(solved):
+    # the same compound twice: "A (measured)" twice in the legend said nothing; each entry
+    # then names its file
+    _, result = solved
+    curve = read_curve(CSV)
+    other = dataclasses.replace(curve, source=Path("/data/second_run.csv"))
+    fig = overlay_figure("alpha-sweep", [("A", result.test("alpha-sweep"))], [curve, other])
+    names = [ln.get_label() for ln in fig.axes[0].get_lines() if ln.get_marker() == "o"]
+    assert names == ["A (lat100_A_alpha.csv), noise +-0.78",
+                     "A (second_run.csv), noise +-0.78"]
+    assert "A (lat100_A_alpha.csv) vs A (second_run.csv)" in fig._suptitle.get_text()
+
+
 def test_overlay_command_takes_csv_beside_a_results_file(tmp_path, solved, capsys):
     path, _ = solved
     out = tmp_path / "o"
