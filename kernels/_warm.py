@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -120,12 +121,9 @@ def expected_seconds(kinds, records: dict[str, dict], digest: str) -> float:
     of other sources or kinds of their seconds over the estimate they had
     (``expected``); EXPECTED_S alone without such records. (A kernel change can halve a
     kind's compile time: its time before would be a poor estimate.)"""
-    factors = sorted(r["seconds"] / r["expected"] for r in records.values()
-                     if r.get("expected", 0.0) > 0.0)
-    speed = 1.0
-    if factors:
-        mid = len(factors) // 2
-        speed = factors[mid] if len(factors) % 2 else 0.5 * (factors[mid - 1] + factors[mid])
+    factors = [r["seconds"] / r["expected"] for r in records.values()
+               if r.get("expected", 0.0) > 0.0]
+    speed = statistics.median(factors) if factors else 1.0
     total = 0.0
     for kind in kinds:
         record = records.get(kind, {})

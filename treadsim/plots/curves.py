@@ -284,10 +284,9 @@ def _theoretical_slip_axis(ax, test: TestResult, swept: tuple[str, ...]) -> None
 class SpacedLocator(MaxNLocator):
     """Ticks of a secondary axis (``MaxNLocator``'s in view, in its own values) without
     those that fall closer than ``gap`` of the primary axis's span to the tick kept before
-    them: on
-    a top axis of tan(alpha) over alpha, 1.25, 1.5 and 1.75 lie within a few degrees and
-    their labels ran into each other. ``inverse`` maps the secondary values to the
-    primary coordinate of ``ax``."""
+    them: on a top axis of tan(alpha) over alpha, 1.25, 1.5 and 1.75 lie within a few
+    degrees and their labels ran into each other. ``inverse`` maps the secondary values
+    to the primary coordinate of ``ax``."""
 
     def __init__(self, ax, inverse, gap: float = 0.08) -> None:
         super().__init__(nbins="auto", steps=[1, 2, 2.5, 5, 10])

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from ..analysis.fit import FitResult, dumps_toml, fit_scenario
+from ..analysis.fit.core import check_distinct
 from ..analysis.measured import MeasuredCurve, read_curve
 from ..errors import ScenarioError, TreadsimError
 from ..result import TestResult
@@ -104,9 +105,7 @@ def check_inputs(inputs: ReportInputs) -> ReportData:
     """
     if not inputs.params:
         raise ScenarioError("needs at least one parameter to fit (--params tread.kb,...)")
-    repeated = sorted({n for n in inputs.params if list(inputs.params).count(n) > 1})
-    if repeated:        # as the fits would refuse them, before any work
-        raise ScenarioError(f"parameters repeat: {', '.join(repeated)}")
+    check_distinct(inputs.params)      # as the fits would refuse them, before any work
     curves = [read_curve(p) for p in inputs.data]
     base = load_scenario(inputs.scenario)
     road = load_scenario(inputs.road)

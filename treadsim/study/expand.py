@@ -139,11 +139,9 @@ def _combination_error(spec: StudySpec, levels: tuple[Level, ...], err: Scenario
             line = f.line
     if line is None:    # a key the message names ("unknown key grid.nxx"): its factor or set
         named = err.what.replace("test[0].", "test.")
-        lines = spec.text.splitlines()
         for key, at in [*((f.key, f.line) for f in spec.factors), *((k, None) for k in spec.fixed)]:
             if re.search(rf"(?<![\w.]){re.escape(key)}(?![\w])", named):
-                line = at or next((i for i, ln in enumerate(lines, 1) if re.match(
-                    rf'\s*"?{re.escape(key)}"?\s*=', ln)), None)
+                line = at or spec.line_of(key)
                 break
     return ScenarioError(f"gives a scenario that is not valid at ({which}): "
                          f"{err.what}",

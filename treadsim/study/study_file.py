@@ -176,15 +176,18 @@ class _Errors:
 
 
 def _line_of(text: str, key: str) -> int | None:
-    """Line (1-based) of the last part of dotted ``key`` written as ``part =``, or of its
-    table header ``[key]``; None if neither is written."""
+    """Line (1-based) of dotted ``key`` written whole and quoted (``"grid.nx" =``, as in
+    ``[set]``), else of its last part written as ``part =``, or of its table header
+    ``[key]``; None if none is written."""
     last = key.rsplit(".", 1)[-1].split("[")[0]
     header = re.compile(rf"^\s*\[+\s*{re.escape(key.split('[')[0])}\s*\]+")
+    whole = re.compile(rf'^\s*"{re.escape(key)}"\s*=')
     assign = re.compile(rf'^\s*"?{re.escape(last)}"?\s*=')
     lines = text.splitlines()
-    for i, ln in enumerate(lines):
-        if assign.match(ln):
-            return i + 1
+    for pattern in (whole, assign):
+        for i, ln in enumerate(lines):
+            if pattern.match(ln):
+                return i + 1
     for i, ln in enumerate(lines):
         if header.match(ln):
             return i + 1

@@ -31,6 +31,12 @@ FIT_MODELS: tuple[FitModel, ...] = ("closed-form", "bristle")
 """The solver methods a fit evaluates its model with (names in :data:`treadsim.solvers.METHODS`)."""
 
 
+def check_distinct(names: Sequence[str]) -> None:
+    """Refuse parameter names given more than once (ScenarioError)."""
+    if len(set(names)) != len(names):
+        raise ScenarioError(f"parameters repeat: {', '.join(names)}")
+
+
 def fit_scenario(scenario: Scenario | str | Path, curves: MeasuredCurve | Sequence[MeasuredCurve],
                  test_name: str | Sequence[str], params: str | Sequence[str],
                  method: FitModel = "closed-form", *,
@@ -87,8 +93,7 @@ def fit_scenario(scenario: Scenario | str | Path, curves: MeasuredCurve | Sequen
     names = [n for n in names if n]
     if not names:
         raise ScenarioError("needs at least one parameter to fit (e.g. friction.mu)")
-    if len(set(names)) != len(names):
-        raise ScenarioError(f"parameters repeat: {', '.join(names)}")
+    check_distinct(names)
     if method not in FIT_MODELS:
         raise ScenarioError(f"method must be one of {', '.join(FIT_MODELS)} (got {method!r})")
     sigmas = _sigmas(sigma, len(curves))
