@@ -17,7 +17,7 @@ arguments and prints.
     treadsim compare --alpha A --kappa K [-o OUT.csv|OUT.h5] [--plots DIR]
     treadsim compare --slip-speed "5.8 km/h" --lab-speed "6.5 km/h"
     treadsim compare --rank LAB.csv ROAD.csv --by stiffness [-o OUT.csv] [--plots DIR]
-    treadsim export RESULTS.h5 --csv DIR [--overwrite]
+    treadsim export RESULTS.h5 --csv DIR [--sidecars] [--overwrite]
 
 ``A`` and ``K`` are measured curves (CSV with sidecar) or solved tests
 (``RESULTS.h5:TEST``). ``--rank`` takes two tables with a ``compound`` column, such as
@@ -102,7 +102,11 @@ def add_commands(sub: Any) -> None:
     ex.add_argument("results", type=Path, help="results file (HDF5)")
     ex.add_argument("--csv", type=Path, required=True, metavar="DIR",
                     help="folder for the CSV files (<test>.csv, units in the header)")
-    ex.add_argument("--overwrite", action="store_true", help="replace existing CSV files")
+    ex.add_argument("--sidecars", action="store_true",
+                    help="also a metadata file <test>.toml beside each slip-angle or "
+                         "slip-ratio sweep, so that the CSV reads back as a measured curve "
+                         "(characterize, fit, overlay)")
+    ex.add_argument("--overwrite", action="store_true", help="replace existing files")
     ex.set_defaults(func=_export)
 
 
@@ -121,8 +125,9 @@ def _export(args: argparse.Namespace) -> int:
 
     result = read_results_file(args.results)
     check_output_folder(args.csv, "CSV folder")
-    export_paths(result, args.csv, args.overwrite)       # an existing file: exit 2, no work
-    for path in saving(lambda: export_csv(result, args.csv, args.overwrite), args.csv):
+    export_paths(result, args.csv, args.overwrite, args.sidecars)   # one exists: exit 2
+    for path in saving(lambda: export_csv(result, args.csv, args.overwrite, args.sidecars,
+                                          str(args.results)), args.csv):
         print(f"wrote {path}")
     return EXIT_OK
 

@@ -91,8 +91,9 @@ F = "slip_angle [deg], Fy [N], Mz [N*m]"
 @pytest.mark.parametrize("header, rows, meta, message", [
     ("slip_angle [deg], Fx [N]", ROWS, META, "has no column 'Fy'"),
     ("alpha [deg], Fy [N]", ROWS, META,
-     "needs exactly one slip column, 'slip_angle [deg]' or 'slip_ratio [-]' (has neither"),
-    ("slip_angle [deg], slip_ratio [-], Fy [N]", ROWS, META, "(has both"),
+     "needs a slip column, 'slip_angle [deg]' or 'slip_ratio [-]' (has neither"),
+    ("slip_angle [deg], slip_ratio [-], Fy [N]", ROWS, META,
+     "has both slip columns, 'slip_angle [deg]' and 'slip_ratio [-]', and neither is 0"),
     ("slip_angle [blah], Fy [N], Mz [N*m]", ROWS, META, "column 'slip_angle' unit [blah]"),
     ("slip_angle [deg], Fy [kg], Mz [N*m]", ROWS, META, "column 'Fy' unit [kg]"),
     ("slip_angle, Fy [N], Mz [N*m]", ROWS, META, "column 'slip_angle' needs a unit"),
@@ -185,3 +186,41 @@ def test_machine_spellings_map_to_the_scenario_kind(tmp_path, text, kind):
     assert machine_kind(text) == kind
     curve = read_curve(write(tmp_path, F, ROWS, META.replace('"LAT100"', f'"{text}"')))
     assert curve.machine == text and curve.machine_kind == kind
+
+
+def _both_columns(tmp_path, angles, ratios, test=None):
+    """A CSV with both slip columns (as ``treadsim export`` writes) and its sidecar."""
+    lines = ["slip_angle [deg],slip_ratio [-],Fy [N],Fx [N]"]
+    lines += [f"{a},{k},{10.0 * (i + 1)},{-1.0 * (i + 1)}"
+              for i, (a, k) in enumerate(zip(angles, ratios, strict=True))]
+    path = tmp_path / "both.csv"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    meta = 'compound = "A"\nload = "65 N"\nspeed = "3.7 km/h"\nmachine = "LAT100"\n'
+    if test is not None:
+        meta += f'test = "{test}"\n'
+    path.with_suffix(".toml").write_text(meta, encoding="utf-8")
+    return path
+
+
+def test_both_slip_columns_the_swept_one_is_the_one_that_is_not_zero(tmp_path):
+    angles, zeros = [0.0, 1.0, 2.0, 3.0, 4.0], [0.0] * 5
+    curve = read_curve(_both_columns(tmp_path, angles, zeros))
+    assert curve.slip_kind == "slip_angle"
+    np.testing.assert_allclose(curve.slip, np.radians(angles), rtol=1e-15)
+    assert list(curve.force) == [10.0, 20.0, 30.0, 40.0, 50.0]
+    curve = read_curve(_both_columns(tmp_path, zeros, [0.0, 0.01, 0.02, 0.03, 0.04]))
+    assert curve.slip_kind == "slip_ratio" and list(curve.force) == [-1.0, -2.0, -3.0, -4.0, -5.0]
+
+
+def test_both_slip_columns_the_sidecar_test_decides_else_one_line(tmp_path):
+    angles, ratios = [0.0, 1.0, 2.0, 3.0, 4.0], [0.0, 0.001, 0.002, 0.003, 0.004]
+    # a free-rolling alpha sweep: the solved slip ratio is not zero; test = says which
+    curve = read_curve(_both_columns(tmp_path, angles, ratios, test="alpha-sweep"))
+    assert curve.slip_kind == "slip_angle" and list(curve.force) == [10.0, 20.0, 30.0, 40.0, 50.0]
+    path = _both_columns(tmp_path, angles, ratios)
+    with pytest.raises(ScenarioError, match="neither is 0 at every point.*test = \"alpha-sweep\""):
+        read_curve(path)
+    with pytest.raises(ScenarioError, match="both are 0 at every point"):
+        read_curve(_both_columns(tmp_path, [0.0] * 5, [0.0] * 5))
+    with pytest.raises(ScenarioError, match=r"both.toml:5: test must be 'alpha-sweep' or"):
+        read_curve(_both_columns(tmp_path, angles, ratios, test="braking"))

@@ -169,3 +169,36 @@ def test_fields_of_a_sweep_lie_on_the_sweep_axis(tmp_path, compound_a_file):
     assert dict(ds.sizes) == {"slip_angle": m, "y_cell": 1, "x_cell": 3}
     assert ds["ex"].dims == ("slip_angle", "y_cell", "x_cell")
     assert ds["x"].attrs["units"] == "m"
+
+
+def test_export_sidecars_read_back_as_the_measured_curve_of_the_sweep(tmp_path, compound_a_file,
+                                                                      capsys, caplog):
+    """``--sidecars``: the alpha sweep's CSV reads back (read_curve) as the very float64
+    curve of the result, with the scenario's load (65 N), speed (3.7 km/h) and machine;
+    the load sweep (load x slip angle) gets no metadata file, and says so."""
+    from treadsim.analysis import read_curve
+    from treadsim.cli import main
+
+    path, result = compound_a_file
+    out = tmp_path / "csv"
+    assert main(["export", str(path), "--csv", str(out), "--sidecars"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["alpha-sweep.csv", "alpha-sweep.toml",
+                                                     "load-sweep.csv"]
+    assert "no metadata file for test 'load-sweep': a sweep of load x slip_angle" in caplog.text
+    with pytest.raises(treadsim.ScenarioError,
+                       match=r"load-sweep.toml: metadata file not found .*--sidecars"):
+        read_curve(out / "load-sweep.csv")
+    curve = read_curve(out / "alpha-sweep.csv")
+    want = result.test("alpha-sweep")
+    assert curve.slip_kind == "slip_angle" and curve.test == "alpha-sweep"
+    assert_array_equal(curve.slip, want.slip_angle)
+    assert_array_equal(curve.force, want.fy)
+    assert_array_equal(curve.moment, want.mz)
+    assert curve.load == 65.0 and curve.speed == 3.7 / 3.6
+    assert curve.compound == "lat100-compound-A" and curve.machine_kind == "lat100"
+    # the metadata file is one of the files an existing copy of refuses
+    (out / "alpha-sweep.csv").unlink()
+    (out / "load-sweep.csv").unlink()
+    assert main(["export", str(path), "--csv", str(out), "--sidecars"]) == 2
+    assert "alpha-sweep.toml exists" in capsys.readouterr().err
+    assert not (out / "alpha-sweep.csv").exists()

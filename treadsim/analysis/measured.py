@@ -23,6 +23,10 @@ column                    meaning                                 required
 ``Fz [force]``            vertical load per point                 no
 ========================  ======================================  =========
 
+A file with both slip columns (``treadsim export`` writes both) is a sweep of the one the
+sidecar's ``test`` names, or, without ``test``, of the one that is not 0 at every point
+while the other is; otherwise it is refused.
+
 Metadata come from a sidecar TOML file, ``<stem>.toml`` next to the CSV file (or
 ``<name>.toml``, or a path passed explicitly)::
 
@@ -86,7 +90,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import units as u
-from ..csv_rows import read_rows
+from ..csv_rows import CsvRows, read_rows
 from ..errors import ScenarioError, did_you_mean
 from ..quoting import clipped, quoted
 from ..tables import header_columns, table_columns
@@ -226,14 +230,17 @@ def read_curve(path: str | Path, sidecar: str | Path | None = None,
     table = read_rows(path, lambda message: ScenarioError(message), decimal=decimal)
     header = {name: unit for name, (_, unit) in header_columns(table).items()}
     meta_path = Path(sidecar) if sidecar is not None else sidecar_path(path)
-    meta = _read_sidecar(meta_path)
+    exported = {"passes", "converged", "Fz"} <= header.keys()   # by treadsim export
+    meta = _read_sidecar(meta_path, "; `treadsim export --sidecars` writes it for a test "
+                                    "that sweeps the slip angle or the slip ratio alone"
+                         if exported else "")
     slip_kinds = [k for k in SLIP_KINDS if k in header]
-    if len(slip_kinds) != 1:
+    if not slip_kinds:
         found = ", ".join(repr(c) for c in header) or "none"
-        what = "both" if slip_kinds else "neither"
-        raise ScenarioError(f"needs exactly one slip column, 'slip_angle [deg]' or "
-                            f"'slip_ratio [-]' (has {what}; header: {found})", file=str(path))
-    kind: SlipKind = slip_kinds[0]  # type: ignore[assignment]
+        raise ScenarioError(f"needs a slip column, 'slip_angle [deg]' or 'slip_ratio [-]' "
+                            f"(has neither; header: {found})", file=str(path))
+    kind: SlipKind = (slip_kinds[0] if len(slip_kinds) == 1      # type: ignore[assignment]
+                      else _sweep_of_both(table, header, meta, path, meta_path))
     force_name = _FORCE_COLUMN[kind]
     test = meta.get("test", _TEST_OF[kind])
     if test != _TEST_OF[kind]:
@@ -287,6 +294,29 @@ def read_curve(path: str | Path, sidecar: str | Path | None = None,
 # --------------------------------------------------------------------------- helpers
 
 
+def _sweep_of_both(table: CsvRows, header: Mapping[str, str], meta: Mapping[str, Any],
+                   path: Path, meta_path: Path) -> str:
+    """The swept column of a CSV file with both slip columns (``treadsim export`` writes
+    both): the one the sidecar's ``test`` names, else the one that varies while the
+    other is 0 at every point (a pure sweep); anything else is refused."""
+    of_test = {test: kind for kind, test in _TEST_OF.items()}
+    if "test" in meta:
+        if meta["test"] not in of_test:
+            raise ScenarioError(f"must be {' or '.join(map(repr, of_test))} (got "
+                                f"{quoted(meta['test'])})", file=str(meta_path), key="test",
+                                line=_line_of(meta_path, "test"))
+        return of_test[meta["test"]]
+    data = table_columns(table, {"slip_angle": u.ANGLE, "slip_ratio": None})
+    zero = [kind for kind in SLIP_KINDS if not np.any(data[kind])]
+    if len(zero) == 1:
+        return "slip_ratio" if zero[0] == "slip_angle" else "slip_angle"
+    what = "both are 0 at every point" if len(zero) == 2 else "neither is 0 at every point"
+    raise ScenarioError(f"has both slip columns, 'slip_angle [{header['slip_angle']}]' and "
+                        f"'slip_ratio [{header['slip_ratio']}]', and {what}: a curve is a "
+                        f"pure sweep of one; say which with test = \"alpha-sweep\" or "
+                        f"\"kappa-sweep\" in {meta_path}", file=str(path))
+
+
 def _check_slip_range(slip: FloatArray, kind: str, unit: str, path: Path) -> None:
     """Refuse slip values no pure-slip sweep can have (see the module docstring).
 
@@ -333,15 +363,16 @@ def _line_of(path: Path, key: str) -> int | None:
     return None
 
 
-def _read_sidecar(path: Path) -> dict[str, Any]:
-    """Validated metadata: compound, machine (str), load [N], speed [m/s], optional rest."""
+def _read_sidecar(path: Path, missing_hint: str = "") -> dict[str, Any]:
+    """Validated metadata: compound, machine (str), load [N], speed [m/s], optional rest;
+    ``missing_hint`` ends the message when the file does not exist."""
     where = str(path)
     try:
         with open(path, "rb") as fh:
             data = fh.read(MAX_SIDECAR_BYTES + 1)
     except FileNotFoundError:
         raise ScenarioError("metadata file not found (it names compound, load, speed, "
-                            "machine)", file=where) from None
+                            f"machine){missing_hint}", file=where) from None
     except OSError as exc:
         raise ScenarioError(f"cannot read the metadata file ({exc.strerror or exc})",
                             file=where) from None
