@@ -84,6 +84,54 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
+def _elastic_grids(args: argparse.Namespace) -> list[tuple[int, int]]:
+    """The grids of the elastic section: the rigid grids of this run from 200 x 50 on, at
+    most 400 cells long (all of them when none is that big); the first alone in --quick."""
+    grids = [g for g in args.grids if g[0] * g[1] >= 10_000 and g[0] <= 400] or args.grids
+    return grids[:1] if args.quick else grids
+
+
+def kinds_timed(args: argparse.Namespace, threads: int) -> tuple[str, ...]:
+    """The warm-up kinds (``treadsim_kernels._warm.KINDS``) of the kernels the in-process
+    sections of this run call, with up to ``threads`` threads: ``advance_rigid`` for the
+    kernel table and the thermal section's reference, the elastic kernel's plain loop
+    (and its parallel loop where an elastic grid has enough bristles for it on more than
+    one thread), the thermal kernel."""
+    from treadsim_kernels.elastic import rows_in_parallel
+
+    kinds = ["rigid"] if {"kernels", "thermal"} & set(args.sections) else []
+    if "kernels" in args.sections:
+        kinds.append("elastic")
+        if any(rows_in_parallel(nx * ny, threads) for nx, ny in _elastic_grids(args)):
+            kinds.append("elastic-parallel")
+    if "thermal" in args.sections:
+        kinds.append("thermal")
+    return tuple(kinds)
+
+
+def _compile_first(args: argparse.Namespace) -> float:
+    """Have treadsim's warm-up compile the kernels this run times (:func:`kinds_timed`)
+    into their own cache, in a child process, unless the cache holds them
+    (``treadsim_kernels.ensure_compiled``): the run then times the cached code every
+    ``treadsim run`` executes, and a first run after a kernel edit shows the warm-up's
+    status line with the expected time instead of sitting silent at its first call (143 s
+    of a ``--quick`` once). Returns the seconds spent."""
+    import logging
+
+    import numba
+    from treadsim_kernels import ensure_compiled
+
+    kinds = kinds_timed(args, numba.config.NUMBA_NUM_THREADS)
+    status = logging.getLogger("treadsim_kernels.compile")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    status.addHandler(handler)
+    try:
+        return ensure_compiled(kinds) if kinds else 0.0
+    finally:
+        status.removeHandler(handler)
+
+
 def run(argv: list[str] | None = None) -> dict:
     args = parse_args(argv)
     t_start = time.perf_counter()
@@ -124,7 +172,8 @@ def run(argv: list[str] | None = None) -> dict:
         kind = "load from the cache the compile section wrote"
     else:   # the kernels' own cache, kept between runs: --quick does not compile again
         cache = None
-        kind = "the kernels' own cache (kept between runs; compiles on its first use)"
+        kind = ("the kernels' own cache (kept between runs; the kinds timed compiled into it "
+                "first, in a child, when missing)")
     saved = os.environ.get("NUMBA_CACHE_DIR")
     if not fresh:
         kind = "numba was already imported: its cache settings as they were"
@@ -140,6 +189,8 @@ def run(argv: list[str] | None = None) -> dict:
     kdir = Path(treadsim_kernels.__file__).resolve().parent
     results["kernels_source"] = {"path": str(kdir), "sha256": machine.kernels_sha256(kdir),
                                  "revision": args.kernels_rev or "working tree"}
+    if cache is None and fresh and not args.kernels_rev:
+        results["compiled_first_in_child_s"] = _compile_first(args)
     results["first_call_in_process_s"] = kernel_bench.warm_up()
     results["first_call_in_process_kind"] = kind
     results["threading_layer"] = machine.threading_layer()
@@ -172,12 +223,8 @@ def run(argv: list[str] | None = None) -> dict:
                 kernels += entries
     if "kernels" in args.sections:
         from . import elastic_bench
-        # the rigid grids of this run from 200 x 50 on (all of them when none is that big)
-        grids = [g for g in args.grids if g[0] * g[1] >= 10_000 and g[0] <= 400] or args.grids
-        if args.quick:
-            grids = grids[:1]
         print("kernels: elastic-coulomb vs rigid-coulomb ...", file=sys.stderr, flush=True)
-        kernels += elastic_bench.measure(grids)
+        kernels += elastic_bench.measure(_elastic_grids(args))
     results["kernels"] = kernels
     if "thermal" in args.sections:
         from . import thermal_bench

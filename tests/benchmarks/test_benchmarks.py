@@ -108,3 +108,15 @@ def test_targets_follow_their_thresholds(results):
     for t in results["targets"]:
         assert t["threads"] == 1
         assert t["met"] == (t["value"] >= t["threshold"])
+
+
+def test_the_kinds_compiled_first_are_those_the_sections_call():
+    """--quick times the elastic kernel on 200 x 50 alone (10000 bristles, under the
+    parallel loop's 20000); the full run's 400 x 100 (40000) calls the parallel loop on
+    two threads, not on one."""
+    quick = runner.parse_args(["--quick"])
+    assert runner.kinds_timed(quick, 2) == ("rigid", "elastic", "thermal")
+    full = runner.parse_args([])
+    assert runner.kinds_timed(full, 2) == ("rigid", "elastic", "elastic-parallel", "thermal")
+    assert runner.kinds_timed(full, 1) == ("rigid", "elastic", "thermal")
+    assert runner.kinds_timed(runner.parse_args(["--sections", "closed-form"]), 2) == ()
