@@ -457,3 +457,33 @@ def test_heat_figure_draws_temperatures_in_celsius_and_abrasion_in_mg_per_km():
     np.testing.assert_allclose(abrasion.lines[0].get_ydata(), 1000.0 * np.arange(n))
     np.testing.assert_allclose(abrasion.lines[0].get_xdata(), np.degrees(ALPHA))
     assert abrasion.get_ylabel() == "abrasion [mg/km]"
+
+
+def test_heat_figure_of_a_two_input_sweep_draws_one_curve_per_load():
+    """A load x slip-angle grid stored load-major (3 loads, slip angles descending within
+    each): one curve per load in each panel, against the slip angle in increasing order,
+    holding that load's points only (the bug: one line through all points in storage
+    order, zig-zagging between the loads)."""
+    from treadsim.plots.heat import heat_figure
+
+    loads = np.array([40.0, 65.0, 90.0])
+    alpha = ALPHA[::-1]                                  # stored descending
+    grid_load, grid_alpha = (a.ravel() for a in np.meshgrid(loads, alpha, indexing="ij"))
+    n = grid_load.size
+    t_max = 300.0 + grid_load + 10.0 * grid_alpha        # K
+    test = make_test("grid", grid_alpha, load=grid_load, swept=("load", "slip_angle"),
+                     flash_temperature_max=t_max, flash_temperature_mean=t_max - 1.0,
+                     bulk_temperature=t_max - 2.0, heat_to_rubber=np.ones(n),
+                     heat_to_surface=grid_load, abrasion_rate=1e-9 * grid_load)
+    temperature, heat, abrasion = heat_figure(test, "s").axes[:3]
+    assert len(temperature.lines) == 3 * 3 and len(heat.lines) == 3 * 2
+    assert len(abrasion.lines) == 3
+    for j, load in enumerate(loads):
+        line = abrasion.lines[j]
+        np.testing.assert_allclose(line.get_xdata(), np.degrees(ALPHA))   # increasing
+        np.testing.assert_allclose(line.get_ydata(), 1e-9 * load * 1e12)  # mm^3/km
+        flash = temperature.lines[3 * j]                 # series after series, per load
+        np.testing.assert_allclose(flash.get_ydata(), 300.0 + load + 10.0 * ALPHA - 273.15)
+        assert heat.lines[2 * j + 1].get_ydata().tolist() == [load] * ALPHA.size
+    labels = [t.get_text() for t in abrasion.get_legend().get_texts()]
+    assert labels == ["$F_z$ = 40 N", "$F_z$ = 65 N", "$F_z$ = 90 N"]

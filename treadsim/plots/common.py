@@ -199,6 +199,40 @@ def cell_edges(c: NDArray[np.float64], width: float = 1.0) -> NDArray[np.float64
     return np.concatenate([[2 * c[0] - mid[0]], mid, [2 * c[-1] - mid[-1]]])
 
 
+def swept_inputs(test: TestResult) -> tuple[str, ...]:
+    """Swept inputs of a steady test; guessed from the data if none are recorded."""
+    swept = tuple(s for s in test.swept if s in DISPLAY)
+    if swept:
+        return swept
+    varying = [n for n in DISPLAY if test.n_points and np.ptp(getattr(test, n)) > 0]
+    return (varying[0],) if varying else ("slip_angle",)
+
+
+def sweep_groups(test: TestResult, swept: tuple[str, ...],
+                 key: NDArray[np.float64] | None = None
+                 ) -> list[tuple[str, NDArray[np.intp]]]:
+    """One ``(legend label, point indices)`` per curve, indices sorted by ``key``.
+
+    Curves are the distinct values of ``swept[:-1]`` (empty label for a single sweep);
+    ``key`` defaults to the x input ``swept[-1]``.
+    """
+    key = getattr(test, swept[-1]) if key is None else key
+    if len(swept) == 1:
+        rows = [(np.arange(test.n_points), ())]
+    else:
+        values = np.column_stack([getattr(test, s) for s in swept[:-1]])
+        rows = [(np.flatnonzero(np.all(values == u, axis=1)), tuple(u))
+                for u in np.unique(values, axis=0)]
+    out = []
+    for idx, vals in rows:
+        parts = []
+        for name, v in zip(swept[:-1], vals, strict=True):
+            factor, unit, _, sym = DISPLAY[name]
+            parts.append(f"{sym} = {v * factor:g}" + ("" if unit == "-" else f" {unit}"))
+        out.append((", ".join(parts), idx[np.argsort(key[idx], kind="stable")]))
+    return out
+
+
 def place_legend(ax: Axes, outside: bool = False) -> None:
     """Legend inside at the best place, or right of the axes when crowded or asked."""
     n = len(ax.get_legend_handles_labels()[1])

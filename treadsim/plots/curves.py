@@ -37,6 +37,8 @@ from .common import (
     note_trail_gap,
     peak_magnitude,
     place_legend,
+    sweep_groups,
+    swept_inputs,
     zero_floor,
 )
 
@@ -46,39 +48,6 @@ logger = logging.getLogger(__name__)
 
 _PRIMARY_FORCE = {"slip_angle": "fy", "camber": "fy", "slip_ratio": "fx"}
 _DOMINANCE = 0.1  # the other force is drawn too when its peak exceeds this share [-]
-
-
-def _swept(test: TestResult) -> tuple[str, ...]:
-    """Swept inputs of a steady test; guessed from the data if none are recorded."""
-    swept = tuple(s for s in test.swept if s in DISPLAY)
-    if swept:
-        return swept
-    varying = [n for n in DISPLAY if test.n_points and np.ptp(getattr(test, n)) > 0]
-    return (varying[0],) if varying else ("slip_angle",)
-
-
-def _groups(test: TestResult, swept: tuple[str, ...],
-            key: NDArray[np.float64] | None = None) -> list[tuple[str, NDArray[np.intp]]]:
-    """One ``(legend label, point indices)`` per curve, indices sorted by ``key``.
-
-    Curves are the distinct values of ``swept[:-1]`` (empty label for a single sweep);
-    ``key`` defaults to the x input ``swept[-1]``.
-    """
-    key = getattr(test, swept[-1]) if key is None else key
-    if len(swept) == 1:
-        rows = [(np.arange(test.n_points), ())]
-    else:
-        values = np.column_stack([getattr(test, s) for s in swept[:-1]])
-        rows = [(np.flatnonzero(np.all(values == u, axis=1)), tuple(u))
-                for u in np.unique(values, axis=0)]
-    out = []
-    for idx, vals in rows:
-        parts = []
-        for name, v in zip(swept[:-1], vals, strict=True):
-            factor, unit, _, sym = DISPLAY[name]
-            parts.append(f"{sym} = {v * factor:g}" + ("" if unit == "-" else f" {unit}"))
-        out.append((", ".join(parts), idx[np.argsort(key[idx], kind="stable")]))
-    return out
 
 
 def _matching(reference: TestResult | None, test: TestResult) -> TestResult | None:
@@ -146,7 +115,7 @@ def steady_figure(test: TestResult, scenario_name: str = "",
     the contact half-length [m]), so rounding noise shows as zero; the t_p panel is left
     out, with a note, when F_y = 0 at every point.
     """
-    swept = _swept(test)
+    swept = swept_inputs(test)
     xname = swept[-1]
     factor, unit, xlabel, _ = DISPLAY[xname]
     reference = _matching(reference, test)
@@ -158,8 +127,8 @@ def steady_figure(test: TestResult, scenario_name: str = "",
         names.append("pneumatic_trail")
     fig = Figure(figsize=(7.0, 2.3 * len(names) + 0.7), layout="constrained")
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
-    groups = _groups(test, swept)
-    ref_groups = _groups(reference, swept) if reference is not None else []
+    groups = sweep_groups(test, swept)
+    ref_groups = sweep_groups(reference, swept) if reference is not None else []
     bad = ~np.asarray(test.converged, dtype=bool)
     chatter = chattering_points(test)
     for ax, name in zip(axes, names, strict=True):
@@ -207,7 +176,7 @@ def stationary_figure(test: TestResult, scenario_name: str = "",
     (``tan(alpha)``, ``kappa / (1 + kappa)``). Top panel: the shares [-]; bottom panel:
     the frictional power [W]. ``reference`` is drawn dashed, labelled ``reference_label``.
     """
-    swept = _swept(test)
+    swept = swept_inputs(test)
     xname = swept[-1]
     factor, unit, label, _ = DISPLAY[xname]
     xlabel = f"{label} [{unit}]"
@@ -217,7 +186,7 @@ def stationary_figure(test: TestResult, scenario_name: str = "",
           if reference is not None else None)
     fig = Figure(figsize=(9.0, 6.8), layout="constrained")
     ax, ax_p = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
-    groups = _groups(test, swept)
+    groups = sweep_groups(test, swept)
     lam = np.asarray(test.stationary_fraction, dtype=np.float64)
     power = np.asarray(test.frictional_power, dtype=np.float64)
     for i, (glabel, idx) in enumerate(groups):
@@ -231,7 +200,7 @@ def stationary_figure(test: TestResult, scenario_name: str = "",
     if reference is not None and rs is not None:
         rlam = np.asarray(reference.stationary_fraction, dtype=np.float64)
         rpow = np.asarray(reference.frictional_power, dtype=np.float64)
-        ref_groups = _groups(reference, swept)
+        ref_groups = sweep_groups(reference, swept)
         for j, (glabel, idx) in enumerate(ref_groups):
             style = _reference_style(reference_label, glabel, j, len(ref_groups))
             ax.plot(rs[idx], rlam[idx], **style)

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from treadsim.result import TestResult
 
-from .common import DISPLAY, figure_title, place_legend
+from .common import DISPLAY, figure_title, place_legend, sweep_groups, swept_inputs
 
 __all__ = ["heat_figure", "has_heat", "temperature_map_figure", "power_map_figure",
            "wear_map_figure", "patch_heat_figures"]
@@ -28,21 +29,25 @@ def has_heat(test: TestResult) -> bool:
     return test.flash_temperature_max is not None or test.abrasion_rate is not None
 
 
-def _x(test: TestResult) -> tuple[np.ndarray, str, np.ndarray]:
-    """The swept input in display units (a transient's rolled distance, mm), its axis
-    label, and the point order."""
+def _x(test: TestResult) -> tuple[np.ndarray, str, list[tuple[str, np.ndarray]]]:
+    """The x values in display units (a transient's rolled distance in mm, else the last
+    swept input), the axis label, and one ``(label, point indices in x order)`` per curve:
+    one for a single sweep or a transient, one per value of the other inputs of a
+    multi-input sweep (a speed x slip-angle programme: one curve per speed)."""
     if test.kind == "transient" and test.distance is not None:
         x = np.asarray(test.distance) * 1e3
-        return x, "rolled distance [mm]", np.arange(x.shape[0])
-    name = next((s for s in test.swept if s in DISPLAY), "slip_angle")
-    factor, unit, label, _ = DISPLAY[name]
-    x = np.asarray(getattr(test, name)) * factor
-    return x, label + ("" if unit == "-" else f" [{unit}]"), np.argsort(x, kind="stable")
+        return x, "rolled distance [mm]", [("", np.arange(x.shape[0]))]
+    swept = swept_inputs(test)
+    factor, unit, label, _ = DISPLAY[swept[-1]]
+    x = np.asarray(getattr(test, swept[-1])) * factor
+    return x, label + ("" if unit == "-" else f" [{unit}]"), sweep_groups(test, swept)
 
 
 def heat_figure(test: TestResult, scenario_name: str) -> Figure:
-    """Temperatures, heat flows and abrasion of ``test`` (the panels it has data for)."""
-    x, xlabel, order = _x(test)
+    """Temperatures, heat flows and abrasion of ``test`` (the panels it has data for)
+    against its x input (:func:`_x`); with several curves, colour tells the curve (the
+    values of the other swept inputs) and the line style the series."""
+    x, xlabel, groups = _x(test)
     dot = "." if x.shape[0] <= 200 else None      # a transient's steps: lines only
     panels = []
     if test.flash_temperature_max is not None:
@@ -52,34 +57,48 @@ def heat_figure(test: TestResult, scenario_name: str) -> Figure:
     fig = Figure(figsize=(7.0, 2.6 * len(panels) + 0.6), layout="constrained")
     axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
     for ax, panel in zip(axes, panels, strict=True):
-        if panel == "temperature":
-            for series, label, style in (
-                    (test.flash_temperature_max, "flash, highest", "-"),
-                    (test.flash_temperature_mean, "flash, mean over the patch", "--"),
-                    (test.bulk_temperature, "tread surface at entry", ":")):
-                ax.plot(x[order], np.asarray(series)[order] - KELVIN_AT_0C, style,
-                        marker=dot, label=label)
-            ax.set_ylabel("temperature [°C]")
-        elif panel == "heat":
-            ax.plot(x[order], np.asarray(test.heat_to_rubber)[order], marker=dot,
-                    label="into the rubber")
-            ax.plot(x[order], np.asarray(test.heat_to_surface)[order], "--", marker=dot,
-                    label="into the counter-surface")
-            ax.set_ylabel("heat flow [W]")
-        else:
-            if test.abrasion_mass_rate is not None and np.isfinite(
-                    test.abrasion_mass_rate).any():
-                y, unit = test.abrasion_mass_rate * MG_PER_KM_PER_KG_PER_M, "mg/km"
-            else:
-                y, unit = test.abrasion_rate * MM3_PER_KM_PER_M3_PER_M, "mm³/km"
-            ax.plot(x[order], np.asarray(y)[order], marker=dot, color="C3",
-                    label="abrasion per distance rolled")
-            ax.set_ylabel(f"abrasion [{unit}]")
+        series, ylabel = _panel_series(test, panel)
+        for j, (_, idx) in enumerate(groups):
+            for k, (values, label, style) in enumerate(series):
+                colour = f"C{j % 10}" if len(groups) > 1 else (
+                    "C3" if panel == "abrasion" else f"C{k}")
+                ax.plot(x[idx], np.asarray(values)[idx], style, marker=dot, color=colour,
+                        label=label if len(groups) == 1 else None)
+        if len(groups) > 1:     # the curves by colour, the series by line style
+            handles = [Line2D([], [], color=f"C{j % 10}", marker=dot, label=glabel)
+                       for j, (glabel, _) in enumerate(groups)]
+            if len(series) > 1:
+                handles += [Line2D([], [], color="0.3", linestyle=style, label=label)
+                            for _, label, style in series]
+            ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                      fontsize="small")
+        ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-        place_legend(ax)
+        if len(groups) == 1:
+            place_legend(ax)
     axes[-1].set_xlabel(xlabel)
     fig.suptitle(figure_title(scenario_name, test), fontsize="medium")
     return fig
+
+
+def _panel_series(test: TestResult, panel: str) -> tuple[list[tuple[np.ndarray, str, str]], str]:
+    """The series of one panel of :func:`heat_figure` as ``(values in display units,
+    label, line style)``, and the panel's y label."""
+    if panel == "temperature":
+        return [(np.asarray(test.flash_temperature_max) - KELVIN_AT_0C, "flash, highest", "-"),
+                (np.asarray(test.flash_temperature_mean) - KELVIN_AT_0C,
+                 "flash, mean over the patch", "--"),
+                (np.asarray(test.bulk_temperature) - KELVIN_AT_0C, "tread surface at entry",
+                 ":")], "temperature [°C]"
+    if panel == "heat":
+        return [(np.asarray(test.heat_to_rubber), "into the rubber", "-"),
+                (np.asarray(test.heat_to_surface), "into the counter-surface", "--")], \
+            "heat flow [W]"
+    if test.abrasion_mass_rate is not None and np.isfinite(test.abrasion_mass_rate).any():
+        y, unit = np.asarray(test.abrasion_mass_rate) * MG_PER_KM_PER_KG_PER_M, "mg/km"
+    else:
+        y, unit = np.asarray(test.abrasion_rate) * MM3_PER_KM_PER_M3_PER_M, "mm³/km"
+    return [(y, "abrasion per distance rolled", "-")], f"abrasion [{unit}]"
 
 
 def _patch_map(fields, values: np.ndarray, index: int, label: str, cmap: str,
