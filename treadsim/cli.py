@@ -59,7 +59,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     with interrupts.handling():
         args = argparse.Namespace(verbose=False)
         try:
-            args = _parser().parse_args(argv)
+            try:    # builds the parser: imports the commands' modules, pint and NumPy
+                args = _parser().parse_args(argv)
+            except Exception as err:  # noqa: BLE001 - the signal's interruption, or a bug
+                # with a signal caught, what an import made of it (SIGINT 0.43 s into a
+                # start-up surfaced from NumPy's import as "TypeError: expected a message
+                # argument", a traceback and exit 1)
+                _reraise_interruption(err)
+                if {"-v", "--verbose"} & set(sys.argv[1:] if argv is None else argv):
+                    raise
+                print(_internal_error_line(err), file=sys.stderr)
+                return EXIT_INTERNAL
             logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                                 format="%(levelname)s: %(message)s", stream=sys.stderr)
             return _dispatch(args)
@@ -110,9 +120,14 @@ def _dispatch(args: argparse.Namespace) -> int:
     except Exception as err:  # noqa: BLE001 - one line, not a traceback, for the user
         if args.verbose:
             raise
-        print(f"treadsim: internal error ({type(err).__name__}: {err}); this is a bug in "
-              "treadsim - rerun with -v for the traceback and report it", file=sys.stderr)
+        print(_internal_error_line(err), file=sys.stderr)
         return EXIT_INTERNAL
+
+
+def _internal_error_line(err: Exception) -> str:
+    """The one line of an exception that is a bug in treadsim."""
+    return (f"treadsim: internal error ({type(err).__name__}: {err}); this is a bug in "
+            "treadsim - rerun with -v for the traceback and report it")
 
 
 def _reraise_interruption(err: Exception) -> None:

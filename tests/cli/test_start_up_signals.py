@@ -153,3 +153,33 @@ def test_a_signal_a_library_turned_into_another_error_is_still_an_interruption(
     assert cli.main([]) == 3
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "internal error (ImportError" in err[0]
+
+
+def test_a_signal_while_the_parser_imports_the_commands_is_an_interruption(monkeypatch, capsys):
+    """Building the parser imports the commands' modules and with them pint and NumPy: a
+    clean-clone stress run of 2026-12-25 sent SIGINT 0.43 s into a start-up, and NumPy's
+    import turned the handler's ``Interrupted`` into ``TypeError: expected a message
+    argument``, which escaped ``main`` as a traceback with exit 1 (1 of 150 random
+    delays). With a signal caught it is the interruption (one line, exit 130); the same
+    error without one is an internal error in one line (exit 3)."""
+    from treadsim import cli
+
+    def interrupted_imports():
+        try:
+            os.kill(os.getpid(), signal.SIGINT)     # the handler raises Interrupted here
+            time.sleep(5.0)
+        except KeyboardInterrupt:
+            raise TypeError("expected a message argument") from None
+
+    monkeypatch.setattr(cli, "_parser", interrupted_imports)
+    assert cli.main(["run", "x.toml"]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "treadsim: interrupted by SIGINT; nothing written"]
+
+    def failed_imports():
+        raise TypeError("expected a message argument")
+
+    monkeypatch.setattr(cli, "_parser", failed_imports)
+    assert cli.main(["run", "x.toml"]) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "internal error (TypeError: expected a message argument)" in err[0]
