@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .cli_options import check_plots, floats, guard, refuse_existing, saving
+from .cli_options import grid as grid_option
 from .errors import TreadsimError
 
 if TYPE_CHECKING:
@@ -149,15 +150,7 @@ def _fit(args: argparse.Namespace) -> int:
         _refuse_existing_plots([plot], args.overwrite)
     base = load_scenario(args.scenario)
     curves = [read_curve(p, decimal=args.decimal) for p in args.data]
-    grid = None
-    if args.grid:
-        try:
-            nx, ny = (int(v) for v in args.grid.split(","))
-        except ValueError:
-            raise TreadsimError(f"--grid must be NX,NY like 30,1 (got {args.grid!r})") from None
-        if nx < 1 or ny < 1:
-            raise TreadsimError(f"--grid needs NX, NY >= 1 (got {args.grid!r})")
-        grid = (nx, ny)
+    grid = grid_option(args.grid)
     sigma = floats(args.sigma, "--sigma") if args.sigma else None
     tests = [t.strip() for arg in args.test for t in arg.split(",") if t.strip()]
     result = guard(lambda: fit_scenario(base, curves, tests, args.params, args.method,

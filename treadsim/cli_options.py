@@ -16,7 +16,7 @@ from typing import TypeVar
 from . import units as u
 from .errors import TreadsimError
 
-__all__ = ["guard", "refuse_existing", "check_plots", "saving", "floats", "speed"]
+__all__ = ["guard", "refuse_existing", "check_plots", "saving", "floats", "speed", "grid"]
 
 T = TypeVar("T")
 
@@ -79,3 +79,18 @@ def speed(text: str, option: str) -> float:
     if not value > 0:
         raise TreadsimError(f"{option} must be > 0 (got {text!r})")
     return value
+
+
+def grid(text: str | None, option: str = "--grid") -> tuple[int, int] | None:
+    """``NX,NY`` of a bristle grid (None when not given): at least 2 cells along x, as a
+    scenario's ``grid.nx``, and 1 row."""
+    if not text:
+        return None
+    try:
+        nx, ny = (int(v) for v in text.split(","))
+    except ValueError:
+        raise TreadsimError(f"{option} must be NX,NY like 30,1 (got {text!r})") from None
+    if nx < 2 or ny < 1:
+        raise TreadsimError(f"{option} needs NX >= 2 and NY >= 1, as grid.nx and grid.ny "
+                            f"(got {text!r})")
+    return nx, ny

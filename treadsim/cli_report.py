@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from .cli_options import floats, guard, refuse_existing, saving
+from .cli_options import grid as grid_option
 from .errors import TreadsimError
 
 EXIT_OK, EXIT_FAILED = 0, 1
@@ -56,18 +57,6 @@ def add_report(sub: Any) -> None:
     rep.set_defaults(func=_report)
 
 
-def _grid(text: str | None) -> tuple[int, int] | None:
-    if not text:
-        return None
-    try:
-        nx, ny = (int(v) for v in text.split(","))
-    except ValueError:
-        raise TreadsimError(f"--grid must be NX,NY like 30,1 (got {text!r})") from None
-    if nx < 1 or ny < 1:
-        raise TreadsimError(f"--grid needs NX, NY >= 1 (got {text!r})")
-    return nx, ny
-
-
 def _report(args: argparse.Namespace) -> int:
     """``treadsim report``: check, fit, predict, write the page (and the PDF)."""
     from .output_paths import publish_bytes
@@ -90,7 +79,7 @@ def _report(args: argparse.Namespace) -> int:
         data=tuple(args.data), scenario=args.scenario, road=args.road,
         params=tuple(p.strip() for p in args.params.split(",") if p.strip()),
         tests=tuple(t.strip() for t in args.test.split(",") if t.strip()),
-        grid=_grid(args.grid),
+        grid=grid_option(args.grid),
         sigma=tuple(floats(args.sigma, "--sigma")) if args.sigma else None,
         threads=args.threads)
     start = time.perf_counter()

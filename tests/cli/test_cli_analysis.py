@@ -74,6 +74,9 @@ def test_fit_bad_input_is_one_line_with_exit_2(tmp_path, capsys):
     assert main([*base, "--test", "alpha-sweep", "--params", "friction.mu",
                  "--grid", "30"]) == 2
     assert "--grid must be NX,NY" in _one_line_error(capsys)
+    assert main([*base, "--test", "alpha-sweep", "--params", "friction.mu", "--method",
+                 "bristle", "--grid", "1,1"]) == 2     # grid.nx >= 2: not a rejected trial
+    assert "--grid needs NX >= 2 and NY >= 1" in _one_line_error(capsys)
     assert main(["fit", "--scenario", str(tmp_path / "missing.toml"), "--data", LAT_A,
                  "--test", "x", "--params", "friction.mu", "-o", str(tmp_path / "g.toml")]) == 2
     assert "scenario file not found" in _one_line_error(capsys)

@@ -78,6 +78,22 @@ def test_existing_output_and_bad_input_are_refused_before_work(tmp_path, capsys)
     bad = {**p, "road": tmp_path / "bad_road.toml"}
     assert cli.main(_args(bad, tmp_path / "new.html")) == 2
     assert "no steady test sweeping" in capsys.readouterr().err
+    # a road law without the fitted friction.mu: refused at the check, naming the road
+    # file (not a line of the generated scenario) and the values carried, not after fits
+    road = tomllib.loads(p["road"].read_text())
+    road["friction"] = {"law": "grosch", "mu_0": 0.3, "mu_peak": 1.0, "v_peak": "1 m/s",
+                        "width": 2.0}
+    (tmp_path / "grosch_road.toml").write_text(dumps_toml(road))
+    bad = {**p, "road": tmp_path / "grosch_road.toml"}
+    assert cli.main(_args(bad, tmp_path / "new.html")) == 2
+    err = capsys.readouterr().err
+    assert "[1/3]" not in err and not (tmp_path / "new.html").exists()
+    assert (f"treadsim: {bad['road']}: cannot take the fitted compound values (tread.kb, "
+            "friction.mu) into its scenario: friction.mu is not a parameter of law 'grosch'"
+            in err)
+    # a grid the scenarios refuse: refused as the option, before the fits
+    assert cli.main(_args(p, tmp_path / "new.html", "--grid", "1,1")) == 2
+    assert "--grid needs NX >= 2 and NY >= 1" in capsys.readouterr().err
 
 
 @pytest.mark.slow

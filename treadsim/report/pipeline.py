@@ -116,12 +116,27 @@ def check_inputs(inputs: ReportInputs) -> ReportData:
     for c in curves:
         check_machine(base, c)
         match_test(base, data, list(inputs.tests), c)
-    for name in inputs.params:
-        parameter_spec(data, name, None, None, True)
+    specs = [parameter_spec(data, name, None, None, True) for name in inputs.params]
     if not road_tests(road):
         raise ScenarioError("has no steady test sweeping slip_angle or slip_ratio to "
                             "predict", file=str(inputs.road))
+    # the compound values carried into the road scenario, at the base file's values now
+    # (the fit changes the numbers, not whether the road scenario takes the keys)
+    values = [(".".join(spec.path), spec.initial, spec.unit) for spec in specs]
+    predicted_scenario(*_road_text(road, values), inputs.road)
     return ReportData(inputs=inputs, curves=curves, base=base, road=road)
+
+
+def predicted_scenario(text: str, carried: dict[str, str], path: Path) -> Scenario:
+    """The road scenario with the compound written in (``text`` and ``carried`` of
+    :func:`road_scenario_text`), read; one line naming the road file and the values
+    carried when it does not take them (a fitted ``friction.mu`` into a road scenario
+    whose law has no ``mu``): the error's own line would be one of the generated text."""
+    try:
+        return loads_scenario(text, source=str(path))
+    except ScenarioError as err:
+        raise ScenarioError(f"cannot take the fitted compound values ({', '.join(carried)}) "
+                            f"into its scenario: {err.what}", file=str(path)) from None
 
 
 def road_tests(road: Scenario) -> list[tuple[str, str]]:
@@ -162,7 +177,7 @@ def run_pipeline(report: ReportData, progress: Callable[[str], None]) -> ReportD
     names = road_tests(report.road)
     progress(f"[3/3] road prediction: {', '.join(t for t, _ in names)} of {i.road.name} with "
              f"the fitted compound")
-    scenario = loads_scenario(report.road_text, source=str(i.road))
+    scenario = predicted_scenario(report.road_text, report.carried, i.road)
     result = solve(scenario, threads=i.threads, quiet=True)
     kinds = dict(names)
     report.sweeps = [RoadSweep(t, kinds[t.name]) for t in result.tests if t.name in kinds]
@@ -178,18 +193,25 @@ def _sigma(sigma: Sequence[float] | None) -> list[float] | None:
 def road_scenario_text(road: Scenario, fit: FitResult) -> tuple[str, dict[str, str]]:
     """The road scenario with the fitted compound values written in, only its slip sweeps
     (without fields), and the values carried (dotted key -> value as written)."""
+    return _road_text(road, [(p.key, p.value, p.unit) for p in fit.params])
+
+
+def _road_text(road: Scenario, values: Sequence[tuple[str, float, str]]
+               ) -> tuple[str, dict[str, str]]:
+    """:func:`road_scenario_text` of ``values``: (dotted key, value, unit of the base
+    file, ``""`` for a plain number); those outside :data:`COMPOUND_SECTIONS` stay."""
     data: dict[str, Any] = tomllib.loads(road.source_text)
     carried: dict[str, str] = {}
-    for p in fit.params:
-        path = p.key.split(".")
+    for key, number, unit in values:
+        path = key.split(".")
         if path[0] not in COMPOUND_SECTIONS:
             continue
         node = data
         for k in path[:-1]:
             node = node.setdefault(k, {})
-        value: Any = f"{p.value:.6g} {p.unit}" if p.unit else float(f"{p.value:.6g}")
+        value: Any = f"{number:.6g} {unit}" if unit else float(f"{number:.6g}")
         node[path[-1]] = value
-        carried[p.key] = str(value)
+        carried[key] = str(value)
     keep = {t for t, _ in road_tests(road)}
     tests = []
     for t in data.get("test", []):
