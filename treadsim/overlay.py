@@ -16,6 +16,7 @@ legend label and the title).
 from __future__ import annotations
 
 import logging
+import re
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
@@ -35,7 +36,7 @@ from .plots import (
     note_trail_gap,
     zero_floor,
 )
-from .plots.common import ILL_POSED_NOTE, mark_ill_posed
+from .plots.common import ILL_POSED_NOTE, fitted_title, mark_ill_posed
 from .plots.measured import draw_measured
 from .result import Result, Status, TestResult
 
@@ -103,7 +104,9 @@ def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]],
         for curve, label in zip(measured, measured_labels, strict=True):
             what = {"fx": "force", "fy": "force", "mz": "moment"}.get(attr)
             if what is not None and first.kind != "transient":
-                draw_measured(ax, curve, what, _AXIS[curve.slip_kind][1], scale, label=label)
+                unit = re.search(r"\[([^\]]+)\]\s*$", ylabel)
+                draw_measured(ax, curve, what, _AXIS[curve.slip_kind][1], scale, label=label,
+                              unit=unit.group(1) if unit else "")
         for _, test in tests:
             if mark_ill_posed(ax, test):
                 break
@@ -123,7 +126,7 @@ def overlay_figure(name: str, tests: Sequence[tuple[str, TestResult]],
     title = f"{name}: " + " vs ".join(labels)
     if any(t.status == Status.ILL_POSED for _, t in tests):
         title += f"\n({ILL_POSED_NOTE})"
-    fig.suptitle(title)
+    fig.suptitle(fitted_title(title, fig))     # wrapped: several files' names run long
     return fig
 
 

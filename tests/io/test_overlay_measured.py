@@ -55,7 +55,7 @@ def test_measured_curve_is_drawn_as_points_with_its_band(solved):
     fig = overlay_figure("alpha-sweep", [("A", test)], [curve])
     force_ax = fig.axes[0]
     points = [ln for ln in force_ax.get_lines() if ln.get_marker() == "o"]
-    assert len(points) == 1 and "noise +-0.78" in points[0].get_label()
+    assert len(points) == 1 and "noise +-0.78 N" in points[0].get_label()
     assert_array_equal(points[0].get_ydata(), curve.force)
     assert_array_equal(points[0].get_xdata(), np.degrees(curve.slip))
     band = force_ax.collections[0].get_paths()[0].vertices[:, 1]
@@ -72,8 +72,8 @@ def test_two_curves_of_one_compound_are_named_by_their_files(solved):
     other = dataclasses.replace(curve, source=Path("/data/second_run.csv"))
     fig = overlay_figure("alpha-sweep", [("A", result.test("alpha-sweep"))], [curve, other])
     names = [ln.get_label() for ln in fig.axes[0].get_lines() if ln.get_marker() == "o"]
-    assert names == ["A (lat100_A_alpha.csv), noise +-0.78",
-                     "A (second_run.csv), noise +-0.78"]
+    assert names == ["A (lat100_A_alpha.csv), noise +-0.78 N",
+                     "A (second_run.csv), noise +-0.78 N"]
     assert "A (lat100_A_alpha.csv) vs A (second_run.csv)" in fig._suptitle.get_text()
 
 

@@ -7,8 +7,8 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from treadsim.plots.common import fitted_title
 from treadsim.plots.curves import SpacedLocator
-from treadsim.plots.patch import fitted_title
 
 TITLE = ("lat100-compound-A: alpha-sweep (V = 3.7 km/h, F_z = 65 N)\n"
          "point 60: alpha = 30 deg, kappa = 0")
@@ -62,3 +62,26 @@ def test_a_word_longer_than_a_line_is_broken():
     name = "x" * 40
     lines = fitted_title(name, fig, size_pt=12.0).split("\n")
     assert lines == ["x" * 27, "x" * 13]
+
+
+def test_the_overlay_title_of_many_files_stays_inside_its_figure():
+    """Four curves' names ran past both edges of the overlay's title (new-user trial);
+    rendered, every line of the wrapped title lies within the figure and the names all
+    remain."""
+    import dataclasses
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from tests.io.test_plots import ALPHA, make_test
+    from treadsim.overlay import overlay_figure
+
+    test = make_test("alpha-sweep", ALPHA)
+    names = ["lat100-compound-A", "lat100-compound-A-elastic", "lat100-compound-A-thermal",
+             "lat100-compound-A-dynamic-length"]
+    fig = overlay_figure("alpha-sweep", [(n, dataclasses.replace(test)) for n in names])
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    title = fig._suptitle
+    box = title.get_window_extent(renderer)
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.width
+    assert all(n in title.get_text().replace("\n", " ") for n in names)

@@ -10,13 +10,16 @@ from __future__ import annotations
 
 import logging
 import re
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib import rcParams
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties
 from numpy.typing import ArrayLike, NDArray
 
 from treadsim.result import CHATTER_ALTERNATIONS, Result, Status, TestResult
@@ -231,6 +234,27 @@ def sweep_groups(test: TestResult, swept: tuple[str, ...],
             parts.append(f"{sym} = {v * factor:g}" + ("" if unit == "-" else f" {unit}"))
         out.append((", ".join(parts), idx[np.argsort(key[idx], kind="stable")]))
     return out
+
+
+def fitted_title(title: str, fig: Figure, size_pt: float | None = None) -> str:
+    """``title`` with each line wrapped to the width of ``fig`` (a title longer than a
+    narrow map, e.g. of a Grosch wheel's contact 7.4 x 18 mm, was cut off at both sides),
+    for a font of ``size_pt`` [pt] (default: the figure title's, ``fig.suptitle``); a
+    character is taken as 0.6 of the font size wide, a little more than most of DejaVu
+    Sans's; a word longer than a line is broken."""
+    if size_pt is None:
+        size_pt = FontProperties(size=rcParams["figure.titlesize"]).get_size_in_points()
+    chars = max(16, int(0.9 * fig.get_figwidth() * 72.0 / (0.6 * size_pt)))
+    lines = []
+    for line in title.split("\n"):
+        # "V = 3.7 km/h" stays on one line: no break around " = " or before a unit
+        kept = _NUMBER_UNIT.sub("\\1\u00a0", line.replace(" = ", "\u00a0=\u00a0"))
+        wrapped = textwrap.fill(kept, chars, break_on_hyphens=False, break_long_words=True)
+        lines.append((wrapped or kept).replace("\u00a0", " "))
+    return "\n".join(lines)
+
+
+_NUMBER_UNIT = re.compile(r"(\d) (?=[A-Za-z\u00b0])")
 
 
 def place_legend(ax: Axes, outside: bool = False) -> None:

@@ -61,10 +61,11 @@ def curve_noise(curve: MeasuredCurve, what: str) -> tuple[float, bool]:
 
 
 def draw_measured(ax: Axes, curve: MeasuredCurve, what: str, x_scale: float,
-                  y_scale: float = 1.0, label: str | None = None) -> bool:
+                  y_scale: float = 1.0, label: str | None = None, unit: str = "") -> bool:
     """Draw ``curve``'s ``what`` ("force" or "moment") on ``ax`` as points with a +-1
-    sigma band, the slip times ``x_scale`` and the values times ``y_scale``; False when
-    the curve has no such column (nothing drawn)."""
+    sigma band, the slip times ``x_scale`` and the values times ``y_scale`` (in ``unit``,
+    which the legend gives the noise in); False when the curve has no such column
+    (nothing drawn)."""
     values = curve.force if what == "force" else curve.moment
     if values is None:
         return False
@@ -72,7 +73,7 @@ def draw_measured(ax: Axes, curve: MeasuredCurve, what: str, x_scale: float,
     x = np.asarray(curve.slip) * x_scale
     y = np.asarray(values) * y_scale
     name = label or f"{curve.compound} (measured)"
-    band = f"+-{sigma * y_scale:.3g}{' est.' if estimated else ''}"
+    band = f"+-{sigma * y_scale:.3g}{f' {unit}' if unit else ''}{' est.' if estimated else ''}"
     (line,) = ax.plot(x, y, label=f"{name}, noise {band}", **MEASURED_STYLE)
     if sigma > 0:
         ax.fill_between(x, y - sigma * y_scale, y + sigma * y_scale, color=line.get_color(),

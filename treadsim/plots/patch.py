@@ -9,21 +9,17 @@ row (the closed form, uniform across the width) is drawn as a profile along x.
 
 from __future__ import annotations
 
-import re
-import textwrap
 from pathlib import Path
 
 import numpy as np
-from matplotlib import rcParams
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
-from matplotlib.font_manager import FontProperties
 from matplotlib.patches import Patch, Rectangle
 from numpy.typing import ArrayLike, NDArray
 
 from treadsim.result import ContactFields
 
-from .common import cell_edges, save_figure
+from .common import cell_edges, fitted_title, save_figure
 
 __all__ = ["patch_figure", "row_patch_figure", "profile_figure", "slip_speed_figure",
            "plot_slip_speed_map", "stick_cells", "tip_sliding_velocity"]
@@ -100,27 +96,6 @@ def patch_figure(fields: ContactFields, index: int = -1, title: str = "") -> Fig
     ax.set_ylabel("y [mm]")
     fig.suptitle(fitted_title(title or "contact patch", fig))   # centred on the figure
     return fig
-
-
-def fitted_title(title: str, fig: Figure, size_pt: float | None = None) -> str:
-    """``title`` with each line wrapped to the width of ``fig`` (a title longer than a
-    narrow map, e.g. of a Grosch wheel's contact 7.4 x 18 mm, was cut off at both sides),
-    for a font of ``size_pt`` [pt] (default: the figure title's, ``fig.suptitle``); a
-    character is taken as 0.6 of the font size wide, a little more than most of DejaVu
-    Sans's; a word longer than a line is broken."""
-    if size_pt is None:
-        size_pt = FontProperties(size=rcParams["figure.titlesize"]).get_size_in_points()
-    chars = max(16, int(0.9 * fig.get_figwidth() * 72.0 / (0.6 * size_pt)))
-    lines = []
-    for line in title.split("\n"):
-        # "V = 3.7 km/h" stays on one line: no break around " = " or before a unit
-        kept = _NUMBER_UNIT.sub("\\1\u00a0", line.replace(" = ", "\u00a0=\u00a0"))
-        wrapped = textwrap.fill(kept, chars, break_on_hyphens=False, break_long_words=True)
-        lines.append((wrapped or kept).replace("\u00a0", " "))
-    return "\n".join(lines)
-
-
-_NUMBER_UNIT = re.compile(r"(\d) (?=[A-Za-z\u00b0])")
 
 
 def row_patch_figure(fields: ContactFields, index: int = -1, title: str = "") -> Figure:
