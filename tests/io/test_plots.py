@@ -229,7 +229,7 @@ def test_closed_form_label_names_the_lat100_simplification(monkeypatch, tmp_path
             ax = figures[name].axes[0]
             dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
             assert dashed[0].get_label() == label
-            assert label in [t.get_text() for t in ax.get_legend().get_texts()]
+            assert label in [t.get_text().replace("\n", " ") for t in ax.get_legend().get_texts()]
         np.testing.assert_array_equal(dashed[0].get_ydata(), ref.stationary_fraction)
     # a result that does not say, or says something unknown, is on the flat machine
     assert plots.machine_kind(make_result(num)) == "flat"

@@ -85,3 +85,12 @@ def test_the_overlay_title_of_many_files_stays_inside_its_figure():
     box = title.get_window_extent(renderer)
     assert box.x0 >= 0 and box.x1 <= fig.bbox.width
     assert all(n in title.get_text().replace("\n", " ") for n in names)
+
+
+def test_title_numbers_have_no_exponent_in_the_usual_range():
+    from treadsim.plots.common import title_number
+
+    assert [title_number(x) for x in (4000.0, 3.7, 65.0, 115.0, 0.00123, 12345.6)] == [
+        "4000", "3.7", "65", "115", "0.00123", "12300"]
+    assert title_number(0.0) == "0" and title_number(2.5e6) == "2.5e+06"
+    assert title_number(1e-7) == "1e-07"

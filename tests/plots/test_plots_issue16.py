@@ -26,13 +26,17 @@ def test_load_sweep_closed_form_curves_are_labelled_by_load():
                     method="grid")
     ref = make_test("grid", grid_a.ravel(), 0.0, grid_l.ravel(), swept=("load", "slip_angle"))
     fig = plots.steady_figure(num, reference=ref)
-    dashed = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == "--"]
-    solid = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() != "--"]
-    assert [ln.get_label() for ln in dashed] == [f"closed form, $F_z$ = {fz:g} N" for fz in loads]
-    # each closed-form curve has the colour of its load's curve
+    lines = [ln for ln in fig.axes[0].get_lines() if len(ln.get_xdata())]
+    dashed = [ln for ln in lines if ln.get_linestyle() == "--"]
+    solid = [ln for ln in lines if ln.get_linestyle() != "--"]
+    # each closed-form curve has the colour of its load's curve and its load's points
     assert [ln.get_color() for ln in dashed] == [ln.get_color() for ln in solid]
+    for ln, fz in zip(dashed, loads, strict=True):
+        np.testing.assert_allclose(ln.get_ydata(), ref.fy[ref.load == fz])
+    # the legend names each load once (its colour) and the closed form once (its style):
+    # an entry per load and curve had squeezed the panels to a third of the figure
     legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    assert all(ln.get_label() in legend for ln in dashed)
+    assert legend == [f"$F_z$ = {fz:g} N" for fz in loads] + ["closed form"]
 
 
 def test_lat100_figure_names_the_zero_slip_offset_as_path_curvature():

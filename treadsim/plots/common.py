@@ -257,11 +257,17 @@ def fitted_title(title: str, fig: Figure, size_pt: float | None = None) -> str:
 _NUMBER_UNIT = re.compile(r"(\d) (?=[A-Za-z\u00b0])")
 
 
+LEGEND_LINE_CHARS = 30
+"""Longest line of a legend entry beside the axes (a longer label is wrapped): the
+closed form's label on the LAT100 (53 characters) had taken half a figure's width."""
+
+
 def place_legend(ax: Axes, outside: bool = False) -> None:
     """Legend inside at the best place, or right of the axes when crowded or asked."""
-    n = len(ax.get_legend_handles_labels()[1])
-    if outside or n > 4:
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    handles, labels = ax.get_legend_handles_labels()
+    if outside or len(labels) > 4:      # beside the axes: long labels on two lines or more
+        ax.legend(handles, [textwrap.fill(label, LEGEND_LINE_CHARS) for label in labels],
+                  loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     else:
         ax.legend(loc="best", fontsize="small")
 
@@ -288,8 +294,17 @@ def _span(values: ArrayLike, factor: float, unit: str, symbol: str) -> str:
         return ""
     lo, hi = float(v.min()), float(v.max())
     if np.isclose(lo, hi, rtol=1e-9, atol=0.0):
-        return f"{symbol} = {lo:.3g} {unit}"
-    return f"{symbol} = {lo:.3g}..{hi:.3g} {unit}"
+        return f"{symbol} = {title_number(lo)} {unit}"
+    return f"{symbol} = {title_number(lo)}..{title_number(hi)} {unit}"
+
+
+def title_number(x: float) -> str:
+    """``x`` to 3 significant digits without an exponent from 1e-3 to 1e6 (a tire's load
+    ``4000``, not ``4e+03``; ``3.7``, ``65``), with one outside."""
+    if x == 0 or not 1e-3 <= abs(x) < 1e6:
+        return f"{x:.3g}"
+    return np.format_float_positional(x, precision=3, unique=False, fractional=False,
+                                      trim="-")
 
 
 def conditions_text(test: TestResult) -> str:

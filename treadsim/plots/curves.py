@@ -69,11 +69,18 @@ def _force_names(test: TestResult, xname: str) -> list[str]:
 
 def _reference_style(label: str, group: str, j: int, n_groups: int) -> dict[str, object]:
     """Style and legend of the closed-form curve of group ``j``: dashed black for a single
-    curve; for several (a load sweep) dashed in the group's colour, each labelled with
-    its group (``"closed form, F_z = 35 N"``)."""
+    curve; for several (a load sweep) dashed in the group's colour without a legend entry
+    of its own (the colour names the group, :func:`_legend_reference` the line style;
+    five entries "closed form ..., F_z = 35 N" .. had squeezed the panels to a third)."""
     if n_groups == 1:
         return {"label": label, **REFERENCE_STYLE}
-    return {**REFERENCE_STYLE, "color": f"C{j % 10}", "label": f"{label}, {group}"}
+    return {**REFERENCE_STYLE, "color": f"C{j % 10}", "label": "_nolegend_"}
+
+
+def _legend_reference(ax, label: str, n_groups: int) -> None:
+    """One legend entry, dashed grey, for the reference curves of several groups."""
+    if n_groups > 1:
+        ax.plot([], [], **{**REFERENCE_STYLE, "color": "0.4", "label": label})
 
 
 def zero_angle_values(test: TestResult, name: str, xname: str) -> NDArray[np.float64]:
@@ -95,8 +102,11 @@ def _note_disk_offset(ax, test: TestResult, name: str, xname: str) -> None:
     symbol, unit = ("$F_y$", "N") if name == "fy" else ("$M_z$", "N m")
     lo, hi = float(values.min()), float(values.max())
     value = f"{lo:.3g} {unit}" if lo == hi else f"{lo:.3g} .. {hi:.3g} {unit}"
-    ax.annotate(rf"{symbol}($\alpha$ = 0) = {value}: {LAT100_OFFSET_NOTE}",
-                xy=(0.01, 0.02), xycoords="axes fraction", ha="left", va="bottom",
+    # lower right, on two lines: F_y rises from the lower left, M_z has its minimum at
+    # small angles; in one line at the lower left the note ran through both and past a
+    # narrow panel's edge
+    ax.annotate(rf"{symbol}($\alpha$ = 0) = {value}:" + "\n" + LAT100_OFFSET_NOTE,
+                xy=(0.99, 0.03), xycoords="axes fraction", ha="right", va="bottom",
                 fontsize="x-small", color="C3")
 
 
@@ -142,6 +152,7 @@ def steady_figure(test: TestResult, scenario_name: str = "",
             drawn.append(ry)
             ax.plot(getattr(reference, xname)[idx] * factor, ry,
                     **_reference_style(reference_label, glabel, j, len(ref_groups)))
+        _legend_reference(ax, reference_label, len(ref_groups))
         if name == "pneumatic_trail":
             note_trail_gap(ax, test)
         if reference_label == LAT100_CLOSED_FORM_LABEL and name in ("fy", "mz"):
@@ -189,14 +200,20 @@ def stationary_figure(test: TestResult, scenario_name: str = "",
     groups = sweep_groups(test, swept)
     lam = np.asarray(test.stationary_fraction, dtype=np.float64)
     power = np.asarray(test.frictional_power, dtype=np.float64)
+    single = len(groups) == 1
     for i, (glabel, idx) in enumerate(groups):
-        tail = f", {glabel}" if glabel else ""
-        c_stick, c_slide = ("C2", "C3") if len(groups) == 1 else (f"C{i % 10}",) * 2
-        ax.plot(s[idx], lam[idx], "-o", ms=3, color=c_stick, label="stationary (adhesion)" + tail)
+        # one curve: green and red, each labelled; several: the colour names the group
+        # (one entry each) and the line style the share (two entries in grey)
+        c_stick, c_slide = ("C2", "C3") if single else (f"C{i % 10}",) * 2
+        ax.plot(s[idx], lam[idx], "-o", ms=3, color=c_stick,
+                label="stationary (adhesion)" if single else glabel)
         ax.plot(s[idx], 1.0 - lam[idx], ":^", ms=3, color=c_slide,
-                label="non-stationary (sliding)" + tail)
+                label="non-stationary (sliding)" if single else "_nolegend_")
         ax_p.plot(s[idx], power[idx], "-o", ms=3, color=f"C{i % 10}",
                   label=(glabel or test.method))
+    if not single:
+        ax.plot([], [], "-o", ms=3, color="0.4", label="stationary (adhesion)")
+        ax.plot([], [], ":^", ms=3, color="0.4", label="non-stationary (sliding)")
     if reference is not None and rs is not None:
         rlam = np.asarray(reference.stationary_fraction, dtype=np.float64)
         rpow = np.asarray(reference.frictional_power, dtype=np.float64)
@@ -207,6 +224,9 @@ def stationary_figure(test: TestResult, scenario_name: str = "",
             ax.plot(rs[idx], 1.0 - rlam[idx], **{**style, "label": "_nolegend_"})
             if np.isfinite(rpow[idx]).any():
                 ax_p.plot(rs[idx], rpow[idx], **style)
+        _legend_reference(ax, reference_label, len(ref_groups))
+        if np.isfinite(rpow).any():
+            _legend_reference(ax_p, reference_label, len(ref_groups))
     for a in (ax, ax_p):
         mark_ill_posed(a, test)
         a.grid(True, alpha=0.4)
