@@ -248,12 +248,16 @@ def _characterize_load_sweeps(args: argparse.Namespace) -> tuple[list[str], list
         unit = "N/rad" if angle else "N"
         report.append(f"{sw.source} [{sw.test}]: load sweep of {sw.compound}, "
                       f"{len(sw.load)} loads {min(sw.load):g}-{max(sw.load):g} N")
-        for fz, ch, mu, sl in zip(ls.load, ls.per_load, ls.friction, ls.sliding_estimate,
-                                  strict=True):
+        for fz, ch, mu, ratio, sl in zip(ls.load, ls.per_load, ls.friction,
+                                         ls.peak_over_load, ls.sliding_estimate, strict=True):
             slide = "-" if not np.isfinite(sl) else (f"{np.degrees(sl):.4g} deg" if angle
                                                      else f"{sl:.4g}")
+            # mu = |F_peak - F_0| / F_z; where the offset matters, the peak over the load
+            # too (the LAT100 disk's offset vanishes at full sliding: docs/analysis.md)
+            both = (f" (F_peak/F_z {ratio:.4g})" if abs(ch.offset) > 0.005 * abs(ch.peak_force)
+                    else "")
             report.append(f"  F_z {fz:g} N: C {ch.stiffness:.5g} {unit}, peak "
-                          f"{ch.peak_force:.5g} N, mu {mu:.4g}, full sliding {slide}")
+                          f"{ch.peak_force:.5g} N, mu {mu:.4g}{both}, full sliding {slide}")
         a_text = ("" if ls.half_length_reference is None else
                   f", a_ref = {ls.half_length_reference * 1e3:.4g} mm (k_b "
                   f"{ls.kb / 1e6:.4g} N/mm^2)")
@@ -263,6 +267,7 @@ def _characterize_load_sweeps(args: argparse.Namespace) -> tuple[list[str], list
         a_fit = ls.half_length(ls.load)
         values = {"load [N]": ls.load, f"stiffness [{unit}]": ls.stiffness,
                   "peak_force [N]": ls.peak_force, "friction [1]": ls.friction,
+                  "peak_over_load [1]": ls.peak_over_load,
                   f"sliding_slip [{'rad' if angle else '1'}]": ls.sliding_estimate,
                   f"stiffness_law [{unit}]": ls.stiffness_law(ls.load),
                   "half_length_law [m]": (a_fit if a_fit is not None

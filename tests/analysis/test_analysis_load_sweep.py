@@ -67,3 +67,18 @@ def test_characterize_command_fits_the_law_of_a_solved_load_sweep(tmp_path, caps
     assert "a(F_z) law" in out and "n = 0.5" in out
     lines = table.read_text(encoding="utf-8").splitlines()
     assert lines[1].startswith("load [N],") and len(lines) == 2 + 5
+
+
+def test_an_offset_that_vanishes_at_full_sliding_gives_mu_as_the_peak_over_the_load():
+    """The LAT100 disk's path-curvature offset F_0 vanishes at full sliding: curves
+    ``F = brush + F_0 (1 - F_brush / (mu F_z))`` (F_0 = -0.04 F_z at zero slip, 0 once
+    sliding) peak at exactly mu F_z, so ``|F_peak| / F_z`` is mu, while ``|F_peak - F_0|
+    / F_z`` is mu + 0.04 up to the offset fit's error (the new-user trial read it as
+    load-dependent friction on a LAT100 load sweep)."""
+    alpha = ALPHA[ALPHA >= 0.0]
+    forces = [brush(alpha, fz, 0.5) - 0.04 * fz * (1.0 - brush(alpha, fz, 0.5) / (MU * fz))
+              for fz in LOADS]
+    ls = characterize_load_sweep(LOADS, [alpha] * 5, forces, kb=KB, reference_load=F_REF,
+                                 stiffness_fit="curved", slip_kind="slip_angle")
+    np.testing.assert_allclose(ls.peak_over_load, MU, rtol=1e-12)
+    np.testing.assert_allclose(ls.friction, MU + 0.04, atol=2e-3)

@@ -75,6 +75,13 @@ class LoadSweepCharacteristics:
         return np.array([abs(c.peak_force - c.offset) for c in self.per_load]) / self.load
 
     @property
+    def peak_over_load(self) -> FloatArray:
+        """``|F_peak| / F_z`` per load [-]: the friction coefficient when the zero-slip
+        offset F_0 vanishes at full sliding, as the LAT100 disk's path curvature does
+        (:attr:`friction` then is high by ``|F_0| / F_z``)."""
+        return np.abs(self.peak_force) / self.load
+
+    @property
     def sliding_estimate(self) -> FloatArray:
         """Slip of full sliding per load (brush estimate, slip units; NaN if none)."""
         return np.array([np.nan if c.sliding_estimate is None else c.sliding_estimate
