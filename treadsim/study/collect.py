@@ -16,8 +16,8 @@ The Dataset (:func:`study_dataset`):
   characteristic values of the Fy curve (:func:`treadsim.analysis.characterize`):
   ``peak_Fy`` [N] (largest ``|F_y|``), ``cornering_stiffness`` [N/rad] (slope at zero
   slip angle; slip_angle sweeps only), ``abrasion_loss_total`` [m^3] (``abrasion_loss``
-  summed over the points, when the scenario has ``[wear]`` and the test a ``distance``), and ``rank_peak_Fy`` (1 =
-  the largest, :func:`treadsim.analysis.ranking.rank`);
+  summed over the points, when the scenario has ``[wear]`` and the test a ``distance``),
+  and ``rank_peak_Fy`` (1 = the largest, :func:`treadsim.analysis.ranking.rank`);
 * attributes: the study file's text (``study``), its name, design, base scenario, test,
   the constraint count ``dropped``, ``factors`` (the factor names, comma-separated),
   ``saltelli_n`` (the base count of a Saltelli layout, else 0); every variable has
