@@ -176,6 +176,7 @@ def _fit(args: argparse.Namespace) -> int:
 def _characterize(args: argparse.Namespace) -> int:
     """``treadsim characterize``: characteristic values (and Magic Formula) per curve."""
     from .analysis import characterize, fit_magic_formula
+    from .log_context import about
     from .readers import slip_curves
     from .reports import characteristics_line, characteristics_row, characteristics_table
     from .tables import write_text
@@ -195,13 +196,14 @@ def _characterize(args: argparse.Namespace) -> int:
                                args.overwrite)
     rows, report, wrote = [], [], []
     for curve in curves:
-        ch = guard(lambda c=curve: characterize(c.slip, c.force,
-                                                sliding_tolerance=args.sliding_tolerance,
-                                                stiffness_fit=args.stiffness_fit,
-                                                slip_kind=c.slip_kind))
-        mf = None
-        if not args.no_magic_formula:
-            mf = guard(lambda c=curve: fit_magic_formula(c.slip, c.force))
+        with about(f"{curve.source} [{curve.test}]"):     # the curve its warnings are about
+            ch = guard(lambda c=curve: characterize(c.slip, c.force,
+                                                    sliding_tolerance=args.sliding_tolerance,
+                                                    stiffness_fit=args.stiffness_fit,
+                                                    slip_kind=c.slip_kind))
+            mf = None
+            if not args.no_magic_formula:
+                mf = guard(lambda c=curve: fit_magic_formula(c.slip, c.force))
         rows.append(characteristics_row(curve, ch, mf))
         report.append(characteristics_line(curve, ch, mf, args.sliding_tolerance))
         if args.plots:

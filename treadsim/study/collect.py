@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import TreadsimError
+from ..log_context import about
 from ..output_paths import publish_bytes
 from ..result import SERIES, TestResult
 from .run import MANIFEST, RUNS, finished
@@ -158,8 +159,9 @@ def study_dataset(folder: str | Path) -> Any:
             v = getattr(t, k)
             if v is not None:
                 point_data[k][cell] = v
-        for k, v in _characteristics(t).items():
-            outputs[k][cell] = v
+        with about(f"run {r['index']} ({r['hash'][:12]})"):   # its warnings name the run
+            for k, v in _characteristics(t).items():
+                outputs[k][cell] = v
     coords: dict[str, Any] = {axis: (axis, axis_values, {"units": axis_unit})}
     for i, f in enumerate(factors):
         attrs = {"units": f["unit"] or "1", "key": f["key"],
