@@ -59,6 +59,7 @@ def solve(scenario: Scenario, *, method: str | None = None, threads: int | None 
     Raises:
         ScenarioError: the method cannot honour the scenario (checked before solving).
     """
+    from .output_checks import checked
     from .points import steady_points
 
     with interrupts.handling(), blas.one_thread():     # small matrices (treadsim.blas)
@@ -83,6 +84,7 @@ def solve(scenario: Scenario, *, method: str | None = None, threads: int | None 
                     progress=None if progress is None else (lambda k, _t=test.name, _n=n:
                                                             progress(_t, k, _n)))
                 times[test.name] = time.perf_counter() - t0
+                out = checked(out)          # a non-finite or impossible output: failed
                 tests.append(out)
                 if out.status is Status.INTERRUPTED:
                     status, message = _stopped(test.name, len(tests) - 1)
