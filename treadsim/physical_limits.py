@@ -1,7 +1,9 @@
-"""Upper bounds of the dimensional scenario values (issue 12): what a rolling wheel on a
-road or a LAT100 disk can physically be, with a margin of several decades. A value
-beyond its bound is a mistake (a missing unit prefix, a typo in the exponent), not an
-experiment, and would give a plausible wrong answer or an overflow deep in a kernel.
+"""Bounds of the dimensional scenario values (issue 12): what a rolling wheel on a road
+or a LAT100 disk can physically be, with a margin of several decades. A value beyond
+its upper bound (:data:`LIMITS`), or a non-zero one below the lower bound of a
+dimension whose tiny values break the models (:data:`LOWER_LIMITS`), is a mistake (a
+missing unit prefix, a typo in the exponent), not an experiment, and would give a
+plausible wrong answer or an overflow deep in a kernel.
 
 :func:`check_limit` raises ValueError "must be ... (got ...)" (the scenario reader adds
 file, line and key). Lengths that size the brush have their own range
@@ -17,7 +19,7 @@ import math
 
 from . import units as u
 
-__all__ = ["LIMITS", "check_limit"]
+__all__ = ["LIMITS", "LOWER_LIMITS", "check_limit"]
 
 LIMITS: dict[u.Dimension, tuple[float, str]] = {
     u.FORCE: (1e6, "1e6 N is 100 t on one wheel, beyond the largest mining-truck tyre "
@@ -51,6 +53,27 @@ LIMITS: dict[u.Dimension, tuple[float, str]] = {
 }
 """Largest |value| in SI units of each dimension, and why."""
 
+LOWER_LIMITS: dict[u.Dimension, tuple[float, str]] = {
+    u.FORCE: (1e-3, "1e-3 N is below any wheel's load and any carcass string's tension"),
+    u.STIFFNESS: (1e-3, "1e-3 N/m is 1e-8 of a carcass (about 1e5 N/m); softer, it would "
+                        "shift by more than 1e6 m under a tyre's side force"),
+    u.ROTATIONAL_STIFFNESS: (1e-6, "1e-6 N*m/rad is 1e-7 of a Grosch wheel's yaw stiffness "
+                                   "(about 20)"),
+    u.THERMAL_CONDUCTIVITY: (1e-3, "1e-3 W/(m*K) is below any solid (aerogel about 0.015, "
+                                   "rubber about 0.25)"),
+    u.DENSITY: (1.0, "1 kg/m^3 is below any solid (aerogel about 1, rubber about 1150)"),
+    u.HEAT_CAPACITY: (10.0, "10 J/(kg*K) is below any solid at room temperature (lead 129, "
+                            "rubber about 1800)"),
+    u.HEAT_TRANSFER_COEFFICIENT: (0.1, "0.1 W/(m^2*K) is below still air's natural "
+                                       "convection (2 to 25)"),
+    u.ENERGY_PER_AREA: (1e-3, "1e-3 J/m^2 is 1e-6 of a sliding bristle's frictional work "
+                              "per pass (about 1e3)"),
+}
+"""Smallest non-zero |value| in SI units of the dimensions whose tiny values break the
+models (a fuzz trial: NaN forces, infinite wear, temperatures of -2e12 K, a carcass
+shifted by 4e303 m, all from values like 1e-300), and why. Zero is left to each key's
+own rule (a damping may be 0, a conductivity may not)."""
+
 
 def check_limit(x: float, dimension: u.Dimension) -> float:
     """``x`` [SI] when within the bound of ``dimension`` (or it has none); ValueError
@@ -62,6 +85,10 @@ def check_limit(x: float, dimension: u.Dimension) -> float:
     if not (math.isfinite(x) and abs(x) <= bound):
         raise ValueError(f"must be at most {_plain(bound)} {dimension.si_unit} in magnitude "
                          f"(got {x:.6g} {dimension.si_unit}): {why}")
+    lower = LOWER_LIMITS.get(dimension)
+    if lower is not None and 0.0 < abs(x) < lower[0]:
+        raise ValueError(f"must be at least {_plain(lower[0])} {dimension.si_unit} in "
+                         f"magnitude (got {x:.6g} {dimension.si_unit}): {lower[1]}")
     return x
 
 

@@ -25,7 +25,7 @@ from pydantic import BeforeValidator, model_validator
 from . import units as u
 from .errors import quoted
 from .physical_limits import check_limit
-from .scenario_fields import PositiveLength, _Model, _number, _positive, _positive_q
+from .scenario_fields import Size, _Model, _number, _positive, _positive_q
 
 if TYPE_CHECKING:
     from .scenario_schema import Friction, Scenario
@@ -201,7 +201,7 @@ class Thermal(_Model):
     conductivity: Conductivity = RUBBER["conductivity"]
     density: Density = RUBBER["density"]
     heat_capacity: HeatCapacity = RUBBER["heat_capacity"]
-    tread_depth: PositiveLength | None = None            # m
+    tread_depth: Size | None = None                      # m, 1 um to 10 m
     dwell: _positive_q(u.TIME) | None = None             # s per steady point (bulk "history")
 
     @model_validator(mode="after")
