@@ -389,6 +389,13 @@ def _check_temperature_units(value: str, parsed: Quantity, quantity: pint.Quanti
     """Refuse the readings of offset units that pint would convert silently but wrongly."""
     offsets = _offset_names(parsed)
     got = quoted(value)
+    powered = [str(name) for name, power in quantity.unit_items()
+               if power != 1 and not ureg.Quantity(1.0, ureg.Unit(name))._is_multiplicative]
+    if powered and offsets and dimension in (TEMPERATURE, TEMPERATURE_DIFFERENCE):
+        # '20 degC^2', '20 /degC': pint raises DimensionalityError on any use of them
+        raise ValueError(f"must be {expected} (got {got}: {offsets[0]} is a point on a "
+                         "temperature scale and cannot be raised to a power or divide; write "
+                         f"e.g. {dimension.example!r})")
     single = len(list(quantity.unit_items())) == 1
     if dimension is TEMPERATURE:
         if any("delta_" in str(name) for name, _ in quantity.unit_items()):

@@ -372,3 +372,13 @@ def test_check_prints_the_new_keys_in_si_units():
                  "thermal.heat_capacity = 1900 J/(kg*K)", "thermal.tread_depth = 0.008 m",
                  "wear.abradability = 5e-11 m^3/(N*m)"):
         assert line in text.splitlines(), line
+
+
+@pytest.mark.parametrize("text,dim", [("20 degC^2", u.TEMPERATURE), ("20 /degC", u.TEMPERATURE),
+                                      ("68 degF**2", u.TEMPERATURE),
+                                      ("20 degC^-1", u.TEMPERATURE_DIFFERENCE)])
+def test_an_offset_unit_raised_to_a_power_is_one_line(text, dim):
+    """pint raised DimensionalityError for these (exit 3 at `treadsim check`; fuzz trial)."""
+    with pytest.raises(ValueError, match="is a point on a temperature scale and cannot be "
+                                         "raised to a power or divide"):
+        u.to_si(text, dim)
