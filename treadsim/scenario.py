@@ -38,12 +38,32 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        if p.exists() and not p.is_dir() and not p.is_file():    # a device, a pipe
+            raise ScenarioError("is not a regular file (a device, pipe or socket); a "
+                                "scenario is a TOML text file", file=str(p))
+        with open(p, "rb") as fh:
+            data = fh.read(MAX_SCENARIO_BYTES + 1)
     except FileNotFoundError:
         raise ScenarioError("scenario file not found", file=str(p)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"cannot be read ({exc})", file=str(p)) from None
+    except OSError as exc:
+        raise ScenarioError(f"cannot be read ({exc.strerror or exc})", file=str(p)) from None
+    if len(data) > MAX_SCENARIO_BYTES:
+        raise ScenarioError(f"is larger than {MAX_SCENARIO_BYTES // (1 << 20)} MiB; a scenario "
+                            "is a text file of a few kB (tables of friction or pressure "
+                            "values in CSV files of their own)", file=str(p))
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        what = ("it is UTF-16: save it as UTF-8" if data[:2] in (b"\xff\xfe", b"\xfe\xff")
+                else f"byte 0x{data[exc.start]:02x} at line {line}")
+        raise ScenarioError(f"is not UTF-8 text ({what})", file=str(p)) from None
     return loads_scenario(text, source=str(p))
+
+
+MAX_SCENARIO_BYTES = 8 << 20
+"""Largest scenario file read [bytes]: 8 MiB (the shipped ones are 1-3 kB; reading
+/dev/zero or a 10 MB string had taken all memory or 125 times the file's size)."""
 
 
 def loads_scenario(text: str, source: str = "<string>") -> Scenario:

@@ -313,3 +313,34 @@ def test_the_least_nx_is_the_same_in_every_message(compound_a_text, value, got):
     grid = bristle(compound_a_text) + f"\n[grid]\nnx = {value}\n"
     message = error(grid)
     assert message.startswith("s.toml:31: grid.nx must be ") and f"= 2 (got {got}" in message
+
+
+def test_files_that_are_not_scenario_text_are_refused_before_reading_them_whole(tmp_path):
+    """A fuzz trial: `treadsim check /dev/zero` took all 24 GiB of memory (the OOM killer
+    ended it, no message), a FIFO blocked, a UTF-16 file was 'utf-8 codec can't
+    decode'."""
+    import os
+
+    from treadsim import load_scenario
+    from treadsim.scenario import MAX_SCENARIO_BYTES
+
+    if Path("/dev/zero").exists():
+        with pytest.raises(ScenarioError, match="is not a regular file"):
+            load_scenario("/dev/zero")
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(ScenarioError, match="pipe.toml: is not a regular file"):
+        load_scenario(fifo)          # refused without opening it (which would block)
+    big = tmp_path / "big.toml"
+    big.write_bytes(b"#" * MAX_SCENARIO_BYTES + b"\n")
+    with pytest.raises(ScenarioError, match="big.toml: is larger than 8 MiB"):
+        load_scenario(big)
+    utf16 = tmp_path / "u16.toml"
+    utf16.write_text("[scenario]\n", encoding="utf-16")
+    with pytest.raises(ScenarioError, match="u16.toml: is not UTF-8 text .it is UTF-16"):
+        load_scenario(utf16)
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes(b"# ok\nname = \"caf\xe9\"\n")
+    with pytest.raises(ScenarioError, match=r"latin.toml: is not UTF-8 text \(byte 0xe9 at "
+                                            r"line 2\)"):
+        load_scenario(latin)
