@@ -231,8 +231,11 @@ error in every force; a larger one would report an unconverged pass as converged
 MAX_PRESSURE_POWER = 100.0
 """Largest n of the pressure shape 1 - |xi|^n: at n = 100 the profile is uniform to 1 %
 over 95 % of the length."""
-MAX_WLF_C1 = 1e3
-"""Largest WLF constant C1 (measured: 8-20; 17.44 is the 'universal' value)."""
+MAX_WLF_C1 = 300.0
+"""Largest WLF constant C1 (measured: 8-20; 17.44 is the 'universal' value). The shift
+``log10 a_T = -C1 (T - T_ref) / (C2 + T - T_ref)`` stays above -C1 for T > T_ref: with
+C1 <= 300, ``a_T >= 1e-300`` and a speed divided by it is finite (C1 = 700 made a_T
+underflow to 0 in the thermal kernel: a division by zero, exit 3; fuzz trial)."""
 MAX_GROSCH_WIDTH = 100.0
 """Largest width of the Grosch friction peak [decades of speed] (measured: 1-4)."""
 
@@ -246,7 +249,7 @@ Tolerance = Annotated[float, BeforeValidator(_bounded(
 PressurePower = Annotated[float, BeforeValidator(_bounded(
     0.0, MAX_PRESSURE_POWER, "at 100 the profile is already uniform"))]
 WlfC1 = Annotated[float, BeforeValidator(_bounded(
-    0.0, MAX_WLF_C1, "measured C1 are 8-20"))]
+    0.0, MAX_WLF_C1, "measured C1 are 8-20; beyond 300 the shift factor underflows"))]
 GroschWidth = Annotated[float, BeforeValidator(_bounded(
     0.0, MAX_GROSCH_WIDTH, "measured widths are 1-4 decades"))]
 
