@@ -48,6 +48,7 @@ __all__ = [
     "default_grid",
     "periodic_state",
     "march_revolutions",
+    "advance_revolutions",
     "revolutions_in",
     "revolution_heat",
     "RevolutionOperator",
@@ -382,6 +383,42 @@ def march_revolutions(layer: TreadLayer, revolution: Revolution, initial: ArrayL
         t = rmap.phi @ t + rmap.c if step is None else step(t)
         entries.append(float(t[0]))
     return np.array(entries), _result(layer, z, rmap, t)
+
+
+SQUARING_FROM = 4096
+"""Revolutions from which :func:`advance_revolutions` applies the exact one-revolution
+map by repeated squaring (2 log2(n) products of the node matrices) instead of once per
+revolution: a dwell of 1e9 s on the LAT100 is 1.2e10 revolutions, which the loop of
+:func:`march_revolutions` took days and hundreds of GB to march (its list of entry
+temperatures; a fuzz trial). Below it the loop is kept: bitwise the same as before."""
+
+
+def advance_revolutions(layer: TreadLayer, revolution: Revolution, initial: ArrayLike,
+                        n_revolutions: int, z: NDArray[np.float64] | None = None
+                        ) -> TreadTemperature:
+    """The tread after ``n_revolutions`` revolutions from ``initial`` ("history"): the
+    state of :func:`march_revolutions` (exact map) without the entry temperature of each
+    revolution, from :data:`SQUARING_FROM` revolutions on by repeated squaring of the
+    affine map ``T -> phi T + c`` (the powers of one map commute; phi is a contraction, so
+    the squares stay bounded; rounding differs from the loop's in the last bits)."""
+    if n_revolutions < SQUARING_FROM:
+        return march_revolutions(layer, revolution, initial, n_revolutions, z=z)[1]
+    z = default_grid(layer, revolution.contact_time) if z is None else np.asarray(z, float)
+    p0 = _check_profile(initial, z)
+    if layer.base_temperature is not None:
+        p0[-1] = layer.base_temperature
+    t = _free_nodes(layer, p0)
+    rmap = _revolution_map(layer, z, revolution)
+    power, offset = rmap.phi, rmap.c            # the map applied 2^k times
+    n = int(n_revolutions)
+    while n:
+        if n & 1:
+            t = power @ t + offset
+        n >>= 1
+        if n:
+            offset = power @ offset + offset
+            power = power @ power
+    return _result(layer, z, rmap, t)
 
 
 # --------------------------------------------------------------------------- energy

@@ -37,7 +37,7 @@ from ...thermal.partition import exposure_ratio, rubber_share
 from ...thermal.tread_conduction import (
     Revolution,
     TreadLayer,
-    march_revolutions,
+    advance_revolutions,
     periodic_state,
     revolutions_in,
 )
@@ -151,11 +151,11 @@ class TestHeat:
         heat0, area = solve(t0)
         rev = self.revolution(half_length, rolling_speed, heat0 / area)
         n_rev = revolutions_in(self.scenario.thermal.dwell, rev.period)   # type: ignore[arg-type]
-        _, predicted = march_revolutions(self.layer, rev, start, n_rev, z=self.z)
+        predicted = advance_revolutions(self.layer, rev, start, n_rev, z=self.z)
         self.z = predicted.z
         heat1, _ = solve(predicted.entry_temperature)
         rev = self.revolution(half_length, rolling_speed, 0.5 * (heat0 + heat1) / area)
-        _, final = march_revolutions(self.layer, rev, start, n_rev, z=self.z)
+        final = advance_revolutions(self.layer, rev, start, n_rev, z=self.z)
         self.profile = final.profile
         solve(final.entry_temperature)
         return final.entry_temperature, True, ""
