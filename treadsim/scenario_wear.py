@@ -35,10 +35,17 @@ def _distances(value: Any) -> tuple[float, ...] | None:
     out = []
     for item in items:
         x = u.to_si(item, u.LENGTH)
-        if not x > 0.0:
-            raise ValueError(f"must be > 0 m (got {item!r})")
+        if not 0.0 < x <= MAX_RUN_DISTANCE:
+            raise ValueError(f"must be in (0, {MAX_RUN_DISTANCE:g}] m (got {item!r}): 1e9 m is "
+                             "20 times a tyre's life (about 5e7 m)")
         out.append(x)
     return tuple(out)
+
+
+MAX_RUN_DISTANCE = 1e9
+"""Longest distance rolled at one point of an abrasion programme [m]: the losses are
+rates times distances and their sums (``distance = "1.7e308 m"`` overflowed in the sum
+after the results file was written; fuzz trial)."""
 
 
 RunDistances = Annotated[tuple[float, ...] | None, BeforeValidator(_distances)]

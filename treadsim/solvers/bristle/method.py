@@ -23,6 +23,14 @@ class Bristle(Method):
 
     def check(self, scenario: Scenario) -> None:
         _check_heat(scenario)
+        steady = any(isinstance(t, SteadyTest) for t in scenario.test)
+        if (steady and scenario.carcass.model == "elastic"
+                and scenario.steady_state.max_passes < 2):
+            # an elastic carcass's steady state is judged by comparing whole passes
+            raise ScenarioError(f"must be >= 2 with an elastic carcass (got "
+                                f"{scenario.steady_state.max_passes}): its steady state is "
+                                "found by comparing whole passes",
+                                key="steady_state.max_passes")
         free_default = scenario.machine.kind == "lat100"
         for i, test in enumerate(scenario.test):
             if isinstance(test, TransientTest):

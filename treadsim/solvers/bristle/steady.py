@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from treadsim_kernels.layout import F_COULOMB
 
 from ... import interrupts
 from ...carcass import CarcassParameters, carcass_parameters
@@ -367,9 +368,13 @@ def steady_state(state: BristleState, setup: KernelSetup, coeffs: SlipCoefficien
             return PointOut(check, p, True, kappa, coeffs)
     assert out is not None
     spread = np.ptp(np.stack([out.fx, out.fy], axis=1), axis=0).max() / (setup.mu0 * setup.fz)
+    # chatter only where the law can make it (friction that falls with sliding speed or
+    # from static to kinetic: not coulomb), and after a pass from a settled state (the
+    # first pass from undeformed bristles changes its forces anyway)
+    can_chatter = int(setup.friction[0]) != F_COULOMB and max_passes > 1
     why = (f"chatter: forces keep changing step to step by {spread:.2g} mu F_z (friction "
-           "falling with sliding speed, too little damping)" if spread > 1e3 * tolerance
-           else "forces still changing")
+           "falling with sliding speed, too little damping)"
+           if can_chatter and spread > 1e3 * tolerance else "forces still changing")
     return PointOut(check, max_passes, False, kappa, coeffs,
                     f"no steady state after {max_passes} passes ({why})")
 

@@ -1,0 +1,73 @@
+"""Inputs a fuzz trial of 2026-12-25 found accepted that then failed or gave impossible
+results, now refused by `treadsim check` with one line naming the key (file:line:key)."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+from treadsim import ScenarioError, load_scenario, loads_scenario
+from treadsim.solve import check_scenario
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+
+
+def _edited(name: str, old: str, new: str) -> str:
+    text = (SCENARIOS / name).read_text(encoding="utf-8")
+    assert old in text
+    return text.replace(old, new, 1)
+
+
+def _line_of(text: str, fragment: str) -> int:
+    return next(i for i, line in enumerate(text.splitlines(), 1) if fragment in line)
+
+
+def test_a_wlf_c1_whose_shift_factor_underflows_is_refused():
+    """C1 = 700 made a_T = 10^(-C1 ...) underflow to 0: a division by zero in the thermal
+    kernel (exit 3)."""
+    text = _edited("lat100_compound_A_thermal.toml", 'width = 2.5 ',
+                   'wlf_c1 = 700\nwidth = 2.5 ')
+    with pytest.raises(ScenarioError, match=rf"s.toml:{_line_of(text, 'wlf_c1')}: "
+                                            r"friction.wlf_c1 must be in \(0, 300\]"):
+        loads_scenario(text, source="s.toml")
+    ok = _edited("lat100_compound_A_thermal.toml", 'width = 2.5 ', 'wlf_c1 = 300\nwidth = 2.5 ')
+    assert loads_scenario(ok).friction.wlf_c1 == 300.0
+
+
+def test_a_programme_distance_beyond_1e9_m_is_refused():
+    """1.7e308 m overflowed in the programme's sum after the results file was written."""
+    text = _edited("lat100_abrasion_programme.toml", 'distance = ["2000 m"',
+                   'distance = ["1.7e308 m"')
+    with pytest.raises(ScenarioError, match=r"distance must be in \(0, 1e\+09\] m \(got "
+                                            r"'1.7e308 m'\)"):
+        loads_scenario(text, source="p.toml")
+
+
+def test_an_elastic_carcass_needs_two_passes_to_judge_a_steady_state():
+    """max_passes = 1 ended every point unconverged, reported as chatter of a coulomb law."""
+    text = (SCENARIOS / "lat100_compound_A_elastic.toml").read_text(encoding="utf-8")
+    text += "\n[steady_state]\nmax_passes = 1\n"
+    with pytest.raises(ScenarioError, match=r"steady_state.max_passes must be >= 2 with an "
+                                            r"elastic carcass \(got 1\)"):
+        check_scenario(loads_scenario(text, source="e.toml"), quiet=True)
+    rigid = load_scenario(SCENARIOS / "lat100_compound_A.toml")
+    assert check_scenario(rigid, quiet=True) is not None
+
+
+@pytest.mark.parametrize("key,value,bound", [
+    ("conductivity", "1e-300 W/(m*K)", "0.001 W/(m*K)"),
+    ("density", "1e-300 kg/m^3", "1 kg/m^3"),
+    ("heat_capacity", "1e-300 J/(kg*K)", "10 J/(kg*K)"),
+])
+def test_tiny_thermal_properties_are_refused_at_their_line(key, value, bound):
+    """Values of 1e-300 gave NaN forces under success or an internal error."""
+    text = (SCENARIOS / "lat100_compound_A_thermal.toml").read_text(encoding="utf-8")
+    line = re.search(rf"^{key} = .*$", text, re.M)
+    if line is None:
+        text = text.replace("[thermal]\n", f"[thermal]\n{key} = \"{value}\"\n", 1)
+    else:
+        text = text.replace(line.group(0), f'{key} = "{value}"', 1)
+    with pytest.raises(ScenarioError, match=rf"t.toml:{_line_of(text, key + ' =')}: "
+                                            rf"thermal.{key} must be at least "
+                                            rf"{re.escape(bound)} in magnitude"):
+        loads_scenario(text, source="t.toml")
