@@ -347,6 +347,13 @@ def _first_error(exc: ValidationError, text: str, source: str) -> ScenarioError:
                   f"(got {quoted(err['input'])})")
     elif kind == "too_short":
         detail = "must not be empty"
+    elif kind in ("model_type", "dict_type", "model_attributes_type"):
+        table = dotted(loc)
+        got = ("an array of tables [[" + table + "]]" if isinstance(err["input"], list)
+               else quoted(err["input"]))
+        detail = f"must be a table [{table}] of keys (got {got})"
+        if line is None:
+            line = _first_header_line(text, table)
     else:
         msg = err["msg"].replace("Input should be", "must be")
         detail = f"{msg[0].lower()}{msg[1:]} (got {quoted(err['input'])})"
@@ -354,6 +361,12 @@ def _first_error(exc: ValidationError, text: str, source: str) -> ScenarioError:
 
 
 _WORD = re.compile(r"[a-z_][a-z0-9_]*")
+
+
+def _first_header_line(text: str, table: str) -> int | None:
+    """The line of the first ``[table]`` or ``[[table]]`` header of ``text``."""
+    header = re.compile(rf"^\s*\[\[?\s*{re.escape(table)}\s*\]\]?")
+    return next((i for i, line in enumerate(text.splitlines(), 1) if header.match(line)), None)
 
 
 def _named_in_table(text: str, loc: tuple[str | int, ...], detail: str

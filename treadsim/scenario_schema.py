@@ -302,13 +302,18 @@ class Friction(_Model):
     @model_validator(mode="after")
     def _consistent(self) -> Friction:
         if self.law == "table":
+            # each message starts with the key it is about: reported at that key's line
             speeds, mus = self.speed or (), self.mu
+            n_mu = len(mus) if isinstance(mus, tuple) else 1
             if not isinstance(mus, tuple) or len(mus) != len(speeds) or len(speeds) < 2:
-                raise ValueError("law 'table' needs speed and mu lists of equal length >= 2")
+                raise ValueError(f"speed and mu of law 'table' must be lists of equal length "
+                                 f">= 2 (got {len(speeds)} speed(s) and {n_mu} mu value(s))")
             if np.any(np.diff(speeds) <= 0) or speeds[0] < 0:
-                raise ValueError("table speed must be >= 0 and strictly increasing")
+                raise ValueError("speed of law 'table' must be >= 0 m/s and strictly "
+                                 f"increasing (got {', '.join(f'{v:g}' for v in speeds)} m/s)")
             if any(not 0 < m <= 5 for m in mus):
-                raise ValueError("table mu values must be in (0, 5]")
+                raise ValueError("mu of law 'table' must be in (0, 5] at every speed (got "
+                                 f"{', '.join(f'{m:g}' for m in mus)})")
         if (self.mu_kinetic is not None and self.mu_static is not None
                 and self.mu_kinetic > self.mu_static):
             raise ValueError(f"mu_kinetic ({self.mu_kinetic!r}) must not exceed mu_static "

@@ -71,3 +71,31 @@ def test_tiny_thermal_properties_are_refused_at_their_line(key, value, bound):
                                             rf"thermal.{key} must be at least "
                                             rf"{re.escape(bound)} in magnitude"):
         loads_scenario(text, source="t.toml")
+
+
+def test_table_friction_errors_are_at_the_key_they_are_about():
+    """Were at the [friction] header without a dotted key or the values found."""
+    base = _edited("lat100_compound_A.toml", 'law = "coulomb"\nmu = 1.2',
+                   'law = "table"\nspeed = ["0 m/s", "1 m/s", "1 m/s", "30 m/s"]\n'
+                   'mu = [1.0, 1.1, 1.2, 0.8]')
+    line = _line_of(base, "speed = [")
+    with pytest.raises(ScenarioError, match=rf"f.toml:{line}: friction.speed of law 'table' "
+                                            r"must be >= 0 m/s and strictly increasing "
+                                            r"\(got 0, 1, 1, 30 m/s\)"):
+        loads_scenario(base, source="f.toml")
+    short = base.replace('"1 m/s", "1 m/s"', '"1 m/s", "2 m/s"').replace("1.2, 0.8", "1.2")
+    with pytest.raises(ScenarioError, match=rf"f.toml:{line}: friction.speed and mu of law "
+                                            r"'table' must be lists of equal length >= 2 "
+                                            r"\(got 4 speed\(s\) and 3 mu value\(s\)\)"):
+        loads_scenario(short, source="f.toml")
+
+
+def test_an_array_of_tables_for_a_table_says_so_at_its_header():
+    """[[thermal]] for [thermal] named pydantic's 'valid dictionary or instance of
+    Thermal' without a line."""
+    text = (SCENARIOS / "lat100_compound_A_thermal.toml").read_text(encoding="utf-8")
+    text = text.replace("[thermal]\n", "[[thermal]]\n", 1)
+    with pytest.raises(ScenarioError, match=rf"t.toml:{_line_of(text, '[[thermal]]')}: "
+                                            r"thermal must be a table \[thermal\] of keys "
+                                            r"\(got an array of tables \[\[thermal\]\]\)"):
+        loads_scenario(text, source="t.toml")
