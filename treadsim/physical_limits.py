@@ -55,6 +55,8 @@ LIMITS: dict[u.Dimension, tuple[float, str]] = {
 
 LOWER_LIMITS: dict[u.Dimension, tuple[float, str]] = {
     u.FORCE: (1e-3, "1e-3 N is below any wheel's load and any carcass string's tension"),
+    u.SPEED: (1e-15, "1e-15 m/s is 3 cm in a million years; at 1e-300 m/s a step's time "
+                     "overflowed the heat model"),
     u.STIFFNESS: (1e-3, "1e-3 N/m is 1e-8 of a carcass (about 1e5 N/m); softer, it would "
                         "shift by more than 1e6 m under a tyre's side force"),
     u.ROTATIONAL_STIFFNESS: (1e-6, "1e-6 N*m/rad is 1e-7 of a Grosch wheel's yaw stiffness "

@@ -99,3 +99,11 @@ def test_an_array_of_tables_for_a_table_says_so_at_its_header():
                                             r"thermal must be a table \[thermal\] of keys "
                                             r"\(got an array of tables \[\[thermal\]\]\)"):
         loads_scenario(text, source="t.toml")
+
+
+def test_a_speed_of_1e_300_m_per_s_is_refused():
+    """It passed check; the run's heat model overflowed (NaN forces, a failed test)."""
+    text = _edited("lat100_compound_A_thermal.toml", 'speed = "3.7 km/h"',
+                   'speed = "1e-300 m/s"')
+    with pytest.raises(ScenarioError, match=r"speed must be at least 1e-15 m/s in magnitude"):
+        loads_scenario(text, source="t.toml")

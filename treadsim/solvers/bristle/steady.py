@@ -375,6 +375,8 @@ def steady_state(state: BristleState, setup: KernelSetup, coeffs: SlipCoefficien
     why = (f"chatter: forces keep changing step to step by {spread:.2g} mu F_z (friction "
            "falling with sliding speed, too little damping)"
            if can_chatter and spread > 1e3 * tolerance else "forces still changing")
+    if not np.all(np.isfinite(check.forces)):     # NaN never compares as converged
+        why = "the forces are not finite: the inputs take the model beyond what it computes"
     return PointOut(check, max_passes, False, kappa, coeffs,
                     f"no steady state after {max_passes} passes ({why})")
 
