@@ -396,3 +396,16 @@ def test_the_fitted_scenario_has_its_own_name(fit_kb_mu):
     data = tomllib.loads(fit_kb_mu.scenario_text)
     assert data["scenario"]["name"] == "lat100-compound-A-fitted"
     assert fit_kb_mu.scenario().name == "lat100-compound-A-fitted"
+
+
+def test_the_si_unit_of_a_fitted_length_is_written_as_a_symbol():
+    """``(0.1061 +- 0.0096 meter)`` beside the other values' ``m`` (new-user trial)."""
+    import tomllib
+    from pathlib import Path
+
+    from treadsim.analysis.fit.parameters import parameter_spec
+
+    text = (Path(__file__).resolve().parents[2] / "scenarios" / "lat100_compound_A.toml"
+            ).read_text(encoding="utf-8")
+    spec = parameter_spec(tomllib.loads(text), "machine.track_radius", None, None, True)
+    assert (spec.unit, spec.si_unit, spec.si_per_unit) == ("mm", "m", pytest.approx(1e-3))

@@ -92,7 +92,7 @@ def parameter_spec(data: dict[str, Any], name: str, start: float | None,
             si_per_unit = float(base.magnitude)
         except Exception as exc:  # noqa: BLE001 - pint raises many kinds
             raise ScenarioError(f"{name}: unit {quoted(unit)} not understood ({exc})") from None
-        si_unit = _SI_UNIT.get(path[-1], str(base.units))
+        si_unit = _SI_UNIT.get(path[-1], f"{base.units:~C}".replace("**", "^"))  # "m", not "meter"
     else:
         value, unit, si_per_unit, si_unit = float(raw), "", 1.0, ""
     if start is not None:
