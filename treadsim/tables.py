@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from . import units as u
 from .csv_rows import CsvRows, not_a_number, parse_number, read_rows
-from .errors import ScenarioError, TreadsimError, shorten
+from .errors import ScenarioError, TreadsimError, did_you_mean, shorten
 from .quoting import clipped, quoted
 
 __all__ = ["read_table", "table_columns", "header_columns", "read_compound_column",
@@ -153,8 +153,9 @@ def read_compound_column(path: Path, column: str) -> tuple[dict[str, float], str
              for c in table.header]
     for need in ("compound", column):
         if need not in names:
-            raise TreadsimError(f"{path}: no column {need!r} (header: "
-                                f"{clipped(', '.join(n for n in names if n))})")
+            hint = did_you_mean(need, [n for n in names if n])
+            raise TreadsimError(f"{path}: no column {need!r}{hint} (header: "
+                                f"{clipped(', '.join(n for n in names if n), 200)})")
     ic, iv = names.index("compound"), names.index(column)
     out: dict[str, float] = {}
     for k, (row, lineno) in enumerate(zip(table.rows, table.lines, strict=True)):

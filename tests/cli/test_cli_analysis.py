@@ -288,6 +288,9 @@ def test_compare_bad_input_is_one_line_with_exit_2(tmp_path, capsys):
     (tmp_path / "t.csv").write_text("compound, peak_force [N]\nA, 1\n")
     assert main(["compare", "--rank", str(tmp_path / "t.csv"), str(tmp_path / "t.csv")]) == 2
     assert "no column 'stiffness'" in _one_line_error(capsys)
+    assert main(["compare", "--rank", str(tmp_path / "t.csv"), str(tmp_path / "t.csv"),
+                 "--by", "peak_forc"]) == 2
+    assert "no column 'peak_forc'; did you mean 'peak_force'?" in _one_line_error(capsys)
     assert main(["compare", "--slip-speed", "5.8 km", "--lab-speed", "6.5 km/h"]) == 2
     assert "--slip-speed must be a speed" in _one_line_error(capsys)
 
