@@ -239,6 +239,7 @@ def _run(args: argparse.Namespace) -> int:
     plots. A signal keeps the completed points (exit 1; 130 when none was solved)."""
     from .hdf5 import write_result
     from .output_paths import check_output_file, check_output_folder, default_output
+    from .readers import RESULTS_SUFFIXES
     from .result import Status
     from .solve import load_scenario, solve
     from .thermal.programme import programme_lines
@@ -248,6 +249,10 @@ def _run(args: argparse.Namespace) -> int:
     if out.exists() and os.path.samefile(out, args.scenario):     # links, case-folding too
         raise TreadsimError(f"output {out} is the scenario file itself; give another -o")
     check_output_file(out, args.overwrite, "output")
+    if out.suffix.lower() not in RESULTS_SUFFIXES:      # e.g. -o results.csv
+        logging.getLogger("treadsim").warning(
+            "-o %s: the results file is HDF5 whatever its name (give it .h5); for CSV "
+            "tables run `treadsim export %s --csv DIR` after it", out, out)
     folder = None if args.no_plots else args.plots or out.with_name(f"{out.stem}_plots")
     if folder is not None:
         from .plots.files import existing_figures, refuse_existing_files

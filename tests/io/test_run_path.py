@@ -570,3 +570,16 @@ def test_unwritable_output_is_bad_input(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err.startswith("treadsim: ") and "\n" not in err and "internal error" not in err
     assert "a_file" in err
+
+
+def test_a_results_name_that_is_not_h5_is_written_as_hdf5_with_a_warning(tmp_path, caplog):
+    """`-o results.csv` wrote an HDF5 file silently (new-user trial)."""
+    import logging
+
+    out = tmp_path / "results.csv"
+    with caplog.at_level(logging.WARNING):
+        assert main(["run", str(COMPOUND_A), "-o", str(out), "--no-plots",
+                     "--no-progress"]) == 0
+    assert h5py.is_hdf5(out)
+    assert f"-o {out}: the results file is HDF5 whatever its name" in caplog.text
+    assert "treadsim export" in caplog.text
