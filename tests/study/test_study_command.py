@@ -131,7 +131,7 @@ def test_another_server_there_leaves_a_resumed_folder_as_it_was(study_dir: Path,
 def test_an_address_that_does_not_parse(study_dir: Path, capsys) -> None:
     code, err, _ = _run(study_dir / "kb_mu.toml", study_dir / "out", "nonsense://x", capsys)
     assert code == 2 and err.count("\n") == 1
-    assert "ValueError: unknown address scheme 'nonsense'" in err
+    assert "not a scheduler address (unknown address scheme 'nonsense'" in err
     assert not (study_dir / "out").exists()
 
 
@@ -171,3 +171,13 @@ def test_a_file_in_the_way_of_the_folder_fails_before_any_cluster(study_dir: Pat
         assert code == 2
         assert capsys.readouterr().err == f"treadsim: {in_the_way}: Not a directory (ENOTDIR)\n"
     assert in_the_way.read_text(encoding="utf-8") == "not a folder"
+
+
+def test_an_address_that_does_not_parse_is_said_to_be_one(study_dir: Path, capsys) -> None:
+    """'notanaddress' was 'no Dask scheduler answered within 5 s (ValueError: missing port
+    number ...)': a parse error, not a timeout (new-user trial)."""
+    out = study_dir / "out"
+    code, err, _ = _run(study_dir / "kb_mu.toml", out, "notanaddress", capsys)
+    assert code == 2 and err.count("\n") == 1
+    assert err.startswith("treadsim: --scheduler notanaddress: not a scheduler address (")
+    assert "tcp://HOST:8786; nothing written" in err and not out.exists()

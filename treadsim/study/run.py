@@ -235,6 +235,10 @@ def _unreachable(scheduler: str, err: BaseException, timeout: float) -> str:
         # something else answered: Dask read its first bytes as a message length
         why = ("something answered that is not a Dask scheduler: the dashboard's port? "
                "the scheduler's is 8786 unless it was started with --port")
+    elif isinstance(err, ValueError | TypeError):   # the address itself cannot be parsed
+        text = str(err).splitlines()[0] if str(err) else repr(err)
+        return (f"--scheduler {scheduler}: not a scheduler address ({text}); give one like "
+                "tcp://HOST:8786; nothing written")
     else:
         text = str(err).splitlines()[0] if str(err) else repr(err)
         why = f"{type(err).__name__}: {text}"
