@@ -331,3 +331,25 @@ def test_curved_fit_linear_section_ends_where_its_curvature_leaves_the_line():
     # by hand from the brush in tan(alpha): c_2 ~ -C theta, so s ~ 0.05 / theta = 0.0562
     # rad (3.22 deg); the fit's c_2 also absorbs the cubic, so allow 0.5 deg
     assert math.degrees(ch.linear_end) == pytest.approx(math.degrees(0.05 / THETA), abs=0.5)
+
+
+def test_a_saturated_curve_creeping_to_its_last_sample_has_its_band_entry():
+    """The brush F = mu F_z (1 - lambda^3) up to full sliding (theta tan alpha = 1), then
+    creeping up by 1e-4 mu F_z per degree to 60 deg (as an exported bristle curve on the
+    LAT100 did): the peak is the last sample, yet the force is saturated. Its 1 % band
+    F >= 0.99 F_peak is entered where 1 - lambda^3 = 0.99 F_peak / (mu F_z), by hand;
+    it was "still rising at the end". A curve that has not saturated by the end stays so."""
+    mu_fz, theta = 78.0, 1.0 / math.tan(math.radians(48.0))
+    alpha = np.radians(np.arange(0.0, 60.25, 0.25))
+    lam = 1.0 - np.minimum(theta * np.tan(alpha), 1.0)
+    creep = 1e-4 * mu_fz * np.maximum(np.degrees(alpha) - 48.0, 0.0)
+    force = mu_fz * (1.0 - lam ** 3) + creep
+    ch = characterize(alpha, force, sliding_tolerance=0.01)
+    peak = mu_fz + 1e-4 * mu_fz * 12.0
+    lam_band = (1.0 - 0.99 * peak / mu_fz) ** (1.0 / 3.0)
+    want = math.atan((1.0 - lam_band) / theta)
+    assert ch.peak_band_slip == pytest.approx(want, abs=math.radians(0.01))
+    # full sliding at 70 deg, beyond the sweep: still rising at 60 deg
+    theta_late = 1.0 / math.tan(math.radians(70.0))
+    rising = mu_fz * (1.0 - (1.0 - theta_late * np.tan(alpha)) ** 3)
+    assert characterize(alpha, rising, sliding_tolerance=0.01).peak_band_slip is None

@@ -277,7 +277,8 @@ def characterize(slip: ArrayLike, force: ArrayLike, *, branch: Branch = "auto",
     else:
         j = int(below[-1])
         sliding = _crossing(bs[j], bs[j + 1], bf[j] - band, bf[j + 1] - band)
-        if ipk == bs.size - 1 and _still_rising(bs[j + 1:], bf[j + 1:], z, peak):
+        if ipk == bs.size - 1 and _still_rising(bs[j + 1:], bf[j + 1:], z, peak,
+                                                peak - band):
             sliding = None          # the peak is the last sample and the force rises to it
 
     # Linear section: from the window edge on, the last point within `departure` of the line.
@@ -363,21 +364,29 @@ def _validated(slip: ArrayLike, force: ArrayLike, min_points: int) -> tuple[Floa
     return s[order], f[order]
 
 
-def _still_rising(s: FloatArray, f: FloatArray, z: float, peak: float) -> bool:
+def _still_rising(s: FloatArray, f: FloatArray, z: float, peak: float, width: float) -> bool:
     """Whether the in-band points ``(s, f)`` that end at the peak still rise.
 
-    True for fewer than 3 points, or when the slope of a line through them exceeds ``z``
-    standard errors and the rise it gives over them exceeds 1e-9 of the peak (rounding).
+    True for fewer than 3 points, or when the slope of a line through the last half of
+    them (at least 3) exceeds ``z`` standard errors and, kept over all of them, would
+    climb more than a quarter of the band's ``width`` [N] (and 1e-9 of the peak:
+    rounding). A saturated noise-free curve that creeps up by 0.003 N/deg to its last
+    sample was "still rising" (its band points had climbed 0.8 N, nearly all of it
+    before saturating); a curve whose end still climbs is.
     """
     n = s.size
     if n < 3:
         return True
-    x = np.column_stack([np.ones(n), s - s.mean()])
-    b, *_ = np.linalg.lstsq(x, f, rcond=None)
-    resid = f - x @ b
-    se = math.sqrt(float(resid @ resid) / (n - 2) / float(np.sum((s - s.mean()) ** 2)))
+    k = min(n - 3, n // 2)              # the last half, at least 3 points
+    ts, tf = s[k:], f[k:]
+    m = ts.size
+    x = np.column_stack([np.ones(m), ts - ts.mean()])
+    b, *_ = np.linalg.lstsq(x, tf, rcond=None)
+    resid = tf - x @ b
+    se = math.sqrt(float(resid @ resid) / max(m - 2, 1) / float(np.sum((ts - ts.mean()) ** 2)))
     slope = float(b[1])
-    return slope > z * se and slope * float(s[-1] - s[0]) > 1e-9 * abs(peak)
+    climb = slope * float(s[-1] - s[0])
+    return slope > z * se and climb > max(1e-9 * abs(peak), 0.25 * width)
 
 
 def _slip_of_sigma(sigma: float, kind: SlipScale | None) -> float | None:
