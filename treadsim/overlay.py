@@ -165,6 +165,11 @@ def plot_overlays(results: Sequence[Result], out_dir: Path | str, *,
     from .plots.files import refuse_existing_files
 
     out = Path(out_dir)
+    machines = sorted({r.machine_kind for r in results} | {
+        kind for kind in (c.machine_kind for c in measured) if kind is not None})
+    if len(machines) > 1:       # a Grosch wheel's 65 N beside a tyre's 4 kN on one axis
+        logger.warning("overlaying results of different machines (%s): their forces share "
+                       "one axis, at their own loads and speeds", ", ".join(machines))
     names: dict[str, list[tuple[str, TestResult]]] = {}
     for r in results:
         for t in r.tests:

@@ -487,3 +487,18 @@ def test_heat_figure_of_a_two_input_sweep_draws_one_curve_per_load():
         assert heat.lines[2 * j + 1].get_ydata().tolist() == [load] * ALPHA.size
     labels = [t.get_text() for t in abrasion.get_legend().get_texts()]
     assert labels == ["$F_z$ = 40 N", "$F_z$ = 65 N", "$F_z$ = 90 N"]
+
+
+def test_overlaying_results_of_two_machines_warns(tmp_path, caplog):
+    """A LAT100 result and a tyre's on one axis, without a word (new-user trial)."""
+    import logging
+
+    from treadsim.overlay import plot_overlays
+    lab = dataclasses.replace(make_result(make_test("sweep", ALPHA)), machine_kind="lat100")
+    road = make_result(make_test("sweep", ALPHA))                  # machine_kind "flat"
+    with caplog.at_level(logging.WARNING):
+        plot_overlays([lab, lab], tmp_path / "same")
+    assert "different machines" not in caplog.text
+    with caplog.at_level(logging.WARNING):
+        plot_overlays([lab, road], tmp_path / "two")
+    assert "overlaying results of different machines (flat, lat100)" in caplog.text

@@ -174,6 +174,13 @@ def run_pipeline(report: ReportData, progress: Callable[[str], None]) -> ReportD
                                   "bristle", initial=start, grid=i.grid, warm_start=False,
                                   sigma=_sigma(i.sigma), threads=i.threads)
     report.road_text, report.carried = road_scenario_text(report.road, report.bristle)
+    friction = [k for k in report.carried if k.startswith("friction.")]
+    if friction:        # a LAT100 disk's friction is not the road's
+        report.notes.append(
+            f"{', '.join(friction)} fitted on the {report.base.machine.kind} counter-surface "
+            f"is carried to the road unchanged: a road's friction differs from a test "
+            "disk's (corundum, asphalt, wet or dry), so the road forces beyond the linear "
+            "range scale with it; the stiffness values carry over as they are")
     names = road_tests(report.road)
     progress(f"[3/3] road prediction: {', '.join(t for t, _ in names)} of {i.road.name} with "
              f"the fitted compound")
