@@ -83,7 +83,8 @@ def error(text: str) -> str:
 
 @pytest.mark.parametrize("distance, words", [
     ('["1 km", "2 km"]', "must be one length or one per point (got 2 for 6 points"),
-    ('"-1 km"', "must be > 0 m"),
+    ('"-1 km"', "must be in (0, 1e+09] m (got '-1 km')"),
+    ('"1.7e308 m"', "must be in (0, 1e+09] m (got '1.7e308 m')"),
     ("[]", "empty list"),
     ("1000", "a length with a unit"),
 ])
