@@ -55,8 +55,9 @@ LIMITS: dict[u.Dimension, tuple[float, str]] = {
 
 LOWER_LIMITS: dict[u.Dimension, tuple[float, str]] = {
     u.FORCE: (1e-3, "1e-3 N is below any wheel's load and any carcass string's tension"),
-    u.SPEED: (1e-15, "1e-15 m/s is 3 cm in a million years; at 1e-300 m/s a step's time "
-                     "overflowed the heat model"),
+    u.SPEED: (1e-30, "1e-30 m/s is below any friction law's speed at any reference "
+                     "temperature (a master curve's peak referred to T_g: about 1e-16 m/s); "
+                     "at 1e-300 m/s a step's time overflowed the heat model"),
     u.STIFFNESS: (1e-3, "1e-3 N/m is 1e-8 of a carcass (about 1e5 N/m); softer, it would "
                         "shift by more than 1e6 m under a tyre's side force"),
     u.ROTATIONAL_STIFFNESS: (1e-6, "1e-6 N*m/rad is 1e-7 of a Grosch wheel's yaw stiffness "

@@ -437,7 +437,19 @@ class SteadyState(_Model):
     warm_start: StrictBool = True
 
 
-SpeedSweep = Annotated[Sweep, _sweep(u.SPEED, True)]
+MIN_TEST_SPEED = 1e-15
+"""Slowest travel speed of a test [m/s] (3 cm in a million years): at 1e-25 m/s a step's
+time overflowed the heat model (NaN forces; fuzz trial). Friction-law speeds have the
+lower floor of ``physical_limits.LOWER_LIMITS``."""
+
+
+def _test_speed(x: float, item: Any) -> None:
+    if x < MIN_TEST_SPEED:
+        raise ValueError(f"must be at least {MIN_TEST_SPEED:g} m/s (got {quoted(item)}): "
+                         "slower, a step's time overflows the heat model")
+
+
+SpeedSweep = Annotated[Sweep, _sweep(u.SPEED, True, _test_speed)]
 LoadSweep = Annotated[Sweep, _sweep(u.FORCE, True)]
 AngleSweep = Annotated[Sweep, _sweep(u.ANGLE, False, _angle)]
 SlipRatio = Annotated[Any, BeforeValidator(_slip_ratio)]

@@ -104,6 +104,15 @@ def test_an_array_of_tables_for_a_table_says_so_at_its_header():
 def test_a_speed_of_1e_300_m_per_s_is_refused():
     """It passed check; the run's heat model overflowed (NaN forces, a failed test)."""
     text = _edited("lat100_compound_A_thermal.toml", 'speed = "3.7 km/h"',
-                   'speed = "1e-300 m/s"')
-    with pytest.raises(ScenarioError, match=r"speed must be at least 1e-15 m/s in magnitude"):
+                   'speed = "1e-20 m/s"')
+    with pytest.raises(ScenarioError, match=r"test\[0\].speed must be at least 1e-15 m/s "
+                                            r"\(got '1e-20 m/s'\)"):
         loads_scenario(text, source="t.toml")
+    tiny = _edited("lat100_compound_A_thermal.toml", 'speed = "3.7 km/h"',
+                   'speed = "1e-300 m/s"')
+    with pytest.raises(ScenarioError, match=r"speed must be at least 1e-30 m/s in magnitude"):
+        loads_scenario(tiny, source="t.toml")
+    # a master curve's peak referred to a glass transition far below: about 1e-16 m/s
+    slow_peak = _edited("lat100_compound_A_thermal.toml", 'v_peak = "0.3 m/s"',
+                        'v_peak = "1e-16 m/s"')
+    assert loads_scenario(slow_peak).friction.v_peak == 1e-16
