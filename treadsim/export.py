@@ -8,8 +8,9 @@ written with 17 significant digits (they read back to the same float64); an unde
 value (the trail at F_y = 0) is ``nan``; flags (``converged``) are 0 or 1. Contact
 fields are not exported (they are not one row per point: read them from the HDF5 file).
 
-With ``sidecars`` (``--sidecars``), a test that is a steady sweep of the slip angle or
-the slip ratio alone (one load, one speed, at least
+With ``sidecars`` (``--sidecars``), a successful test that is a steady pure sweep of the
+slip angle or the slip ratio alone (no camber, the other slip 0 or, for a slip angle, a
+solved free-rolling ratio; one load, one speed, at least
 :data:`treadsim.analysis.MIN_POINTS` strictly monotone points) also gets the metadata
 file ``DIR/<test>.toml`` that :func:`treadsim.analysis.read_curve` needs beside the CSV
 (compound = the scenario's name, load, speed, machine, ``test``, notes saying where it
@@ -25,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import TreadsimError
-from .result import SERIES, Result, TestKind, TestResult
+from .result import SERIES, Result, Status, TestKind, TestResult
 
 __all__ = ["csv_of_test", "sidecar_of_test", "export_paths", "export_csv"]
 
@@ -62,6 +63,19 @@ def sidecar_of_test(result: Result, test: TestResult, source: str | None = None
         what = "a transient" if test.kind != TestKind.STEADY else \
             f"a sweep of {' x '.join(swept) or 'nothing'}"
         return None, f"{what}, not a sweep of the slip angle or the slip ratio alone"
+    if test.status != Status.SUCCESS:
+        return None, f"its status is {test.status}, not success"
+    # a pure sweep: no camber and the other slip 0; an alpha sweep's slip ratio may vary
+    # from point to point (free rolling: the wheel's answer, not an input), a constant
+    # non-zero one is combined slip
+    ratio = np.asarray(test.slip_ratio)
+    combined = {"camber": np.any(np.asarray(test.camber) != 0.0),
+                "slip_angle": swept[0] == "slip_ratio" and np.any(test.slip_angle != 0.0),
+                "slip_ratio": swept[0] == "slip_angle" and ratio.size > 0
+                and np.all(ratio == ratio[0]) and ratio[0] != 0.0}
+    for name, bad in combined.items():
+        if bad:
+            return None, f"its {name} is not 0 (combined slip or camber: not a pure sweep)"
     slip = np.asarray(getattr(test, swept[0]), dtype=float)
     steps = np.diff(slip)
     if slip.size < MIN_POINTS or not (np.all(steps > 0) or np.all(steps < 0)):

@@ -202,3 +202,26 @@ def test_export_sidecars_read_back_as_the_measured_curve_of_the_sweep(tmp_path, 
     assert main(["export", str(path), "--csv", str(out), "--sidecars"]) == 2
     assert "alpha-sweep.toml exists" in capsys.readouterr().err
     assert not (out / "alpha-sweep.csv").exists()
+
+
+def test_export_sidecars_only_for_pure_successful_sweeps(compound_a_file):
+    """A kappa sweep at 5 deg slip angle, a camber, or a test that did not succeed is not
+    a measured pure sweep: no metadata file (review: a combined-slip sweep had one)."""
+    from treadsim.export import sidecar_of_test
+    from treadsim.result import Status
+
+    _, result = compound_a_file
+    sweep = result.test("alpha-sweep")
+    assert sidecar_of_test(result, sweep)[0] is not None
+    n = sweep.n_points
+    camber = dataclasses.replace(sweep, camber=np.full(n, 0.01))
+    assert "its camber is not 0" in sidecar_of_test(result, camber)[1]
+    fixed_ratio = dataclasses.replace(sweep, slip_ratio=np.full(n, 0.05))
+    assert "its slip_ratio is not 0" in sidecar_of_test(result, fixed_ratio)[1]
+    free = dataclasses.replace(sweep, slip_ratio=np.linspace(0.0, 1e-3, n))  # solved
+    assert sidecar_of_test(result, free)[0] is not None
+    kappa = dataclasses.replace(sweep, swept=("slip_ratio",), slip_ratio=np.linspace(-0.2, 0.2, n),
+                                slip_angle=np.full(n, np.radians(5.0)))
+    assert "its slip_angle is not 0" in sidecar_of_test(result, kappa)[1]
+    failed = dataclasses.replace(sweep, status=Status.FAILED)
+    assert sidecar_of_test(result, failed)[1] == "its status is failed, not success"
