@@ -343,7 +343,12 @@ def to_si(value: object, dimension: Dimension) -> float:
     quantity = parsed.pint()
     if _unitless(quantity):
         raise ValueError(f"must be {expected} (got {got}, which has no unit)")
-    _check_temperature_units(value, parsed, quantity, dimension, expected)
+    try:
+        _check_temperature_units(value, parsed, quantity, dimension, expected)
+    except pint.DimensionalityError:    # an offset unit in a product ("25 degC*m")
+        raise ValueError(f"must be {expected} (got {got}: degrees Celsius or Fahrenheit "
+                         "are points on a scale and cannot be multiplied or divided; write "
+                         f"e.g. {dimension.example!r})") from None
     target = ureg.Unit(dimension.si_unit)
     if dimension is FREQUENCY and _is_angular(quantity):
         raise ValueError(f"must be {expected} (got {got}: an angular velocity; give the "

@@ -374,6 +374,20 @@ def test_check_prints_the_new_keys_in_si_units():
         assert line in text.splitlines(), line
 
 
+def test_no_pint_error_escapes_for_offset_units_in_any_dimension():
+    """'25 degC*m' as a temperature still raised DimensionalityError (review): every
+    dimension, every placement of an offset unit, is a ValueError (one line)."""
+    dims = [getattr(u, n) for n in dir(u) if isinstance(getattr(u, n), u.Dimension)]
+    units = ["degC", "degF", "degC^2", "/degC", "degC*m", "m/degC", "degC*degC", "degC/s",
+             "kelvin*degC", "delta_degC*degC", "1/degF^2"]
+    for dim in dims:
+        for unit in units:
+            try:
+                u.to_si(f"25 {unit}", dim)
+            except ValueError:
+                pass
+
+
 @pytest.mark.parametrize("text,dim", [("20 degC^2", u.TEMPERATURE), ("20 /degC", u.TEMPERATURE),
                                       ("68 degF**2", u.TEMPERATURE),
                                       ("20 degC^-1", u.TEMPERATURE_DIFFERENCE)])
