@@ -34,6 +34,26 @@ def test_records_inside_the_block_name_it_once_on_every_handler():
     assert seen == [["B.csv: C at a bound (x)", "outside"]] * 2
 
 
+def test_names_with_percent_signs_and_nested_blocks():
+    """'%' in a file name broke the record's formatting (the warning was lost); nested
+    blocks read outermost first (review)."""
+    log = logging.getLogger("treadsim.test_about")
+    seen: list[str] = []
+
+    class Keep(logging.Handler):
+        def emit(self, record):
+            seen.append(record.getMessage())
+
+    handler = Keep()
+    logging.getLogger().addHandler(handler)
+    try:
+        with about("run 3"), about("data/100%_B.csv"):
+            log.warning("C at a bound (%s)", "C")
+    finally:
+        logging.getLogger().removeHandler(handler)
+    assert seen == ["run 3: data/100%_B.csv: C at a bound (C)"]
+
+
 def test_characterize_warnings_name_their_curve(caplog):
     """Three of the four shipped LAT100 curves give 'Magic Formula fit: C at a bound'
     (docs/analysis.md); each warning now names its file."""
