@@ -308,12 +308,15 @@ class Friction(_Model):
             if not isinstance(mus, tuple) or len(mus) != len(speeds) or len(speeds) < 2:
                 raise ValueError(f"speed and mu of law 'table' must be lists of equal length "
                                  f">= 2 (got {len(speeds)} speed(s) and {n_mu} mu value(s))")
-            if np.any(np.diff(speeds) <= 0) or speeds[0] < 0:
-                raise ValueError("speed of law 'table' must be >= 0 m/s and strictly "
-                                 f"increasing (got {', '.join(f'{v:g}' for v in speeds)} m/s)")
-            if any(not 0 < m <= 5 for m in mus):
-                raise ValueError("mu of law 'table' must be in (0, 5] at every speed (got "
-                                 f"{', '.join(f'{m:g}' for m in mus)})")
+            if speeds[0] < 0:
+                raise ValueError(f"speed of law 'table' must be >= 0 m/s (got {speeds[0]:g} "
+                                 "m/s first)")
+            steps = np.flatnonzero(np.diff(speeds) <= 0)
+            if steps.size:          # the first pair out of order, not the whole list
+                k = int(steps[0])
+                raise ValueError(f"speed of law 'table' must be strictly increasing (got "
+                                 f"{speeds[k]:g} then {speeds[k + 1]:g} m/s, values {k + 1} "
+                                 f"and {k + 2})")
         if (self.mu_kinetic is not None and self.mu_static is not None
                 and self.mu_kinetic > self.mu_static):
             raise ValueError(f"mu_kinetic ({self.mu_kinetic!r}) must not exceed mu_static "

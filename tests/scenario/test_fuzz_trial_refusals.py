@@ -80,8 +80,8 @@ def test_table_friction_errors_are_at_the_key_they_are_about():
                    'mu = [1.0, 1.1, 1.2, 0.8]')
     line = _line_of(base, "speed = [")
     with pytest.raises(ScenarioError, match=rf"f.toml:{line}: friction.speed of law 'table' "
-                                            r"must be >= 0 m/s and strictly increasing "
-                                            r"\(got 0, 1, 1, 30 m/s\)"):
+                                            r"must be strictly increasing \(got 1 then 1 "
+                                            r"m/s, values 2 and 3\)"):
         loads_scenario(base, source="f.toml")
     short = base.replace('"1 m/s", "1 m/s"', '"1 m/s", "2 m/s"').replace("1.2, 0.8", "1.2")
     with pytest.raises(ScenarioError, match=rf"f.toml:{line}: friction.speed and mu of law "
