@@ -31,3 +31,10 @@ def test_warm_up_has_the_thermal_kernels_compiled_with_the_rigid_ones(monkeypatc
     plain = treadsim.load_scenario(SCENARIOS / "lat100_compound_A.toml")
     binding.warm_up(scenario=plain)
     assert asked[-1] == ("rigid-coulomb",) and "thermal" not in binding._compiled
+    # ... unless its friction depends on pressure (the thermal kernel runs then too)
+    monkeypatch.setattr(binding, "_compiled", {})
+    text = (SCENARIOS / "lat100_compound_A.toml").read_text(encoding="utf-8")
+    pressed = treadsim.loads_scenario(text.replace(
+        "mu = 1.2 ", 'mu = 1.2\npressure_exponent = 0.1\nreference_pressure = "0.5 MPa" ', 1))
+    binding.warm_up(scenario=pressed)
+    assert asked[-1][-1] == "thermal"

@@ -505,9 +505,9 @@ def warm_up(elastic: bool = False, scenario: Scenario | None = None) -> float:
     """Compile (or load from cache) the kernels once per process: the rigid kernel of
     ``scenario``'s row loop (every row loop without a scenario) and, for an ``elastic``
     carcass, the variants of the elastic kernel its grid and carcass call
-    (:func:`elastic_kinds`; all of them without a scenario), and a ``[thermal]``
-    scenario's thermal kernels. The seconds it took now (0 when they were ready), kept
-    apart from the run time."""
+    (:func:`elastic_kinds`; all of them without a scenario), and the thermal kernels of a
+    ``[thermal]`` scenario or a pressure-dependent friction. The seconds it took now (0
+    when they were ready), kept apart from the run time."""
     loops = (rigid_loop(scenario),) if scenario is not None else RIGID_LOOPS
     kinds = tuple(f"rigid-{loop}" for loop in loops)
     if elastic:
@@ -515,7 +515,11 @@ def warm_up(elastic: bool = False, scenario: Scenario | None = None) -> float:
             tk.elastic.VARIANT_KINDS
     # a [thermal] scenario's kernels in the same child (one status line), and their
     # compile counted here, not in the first test's run time (:func:`thermal_compiled`)
-    thermal = ("thermal",) if scenario is not None and scenario.thermal is not None else ()
+    # the thermal kernel runs with [thermal] and for a pressure-dependent friction too
+    # (tread_heat.test_heat)
+    heat = scenario is not None and (scenario.thermal is not None
+                                     or bool(scenario.friction.pressure_exponent))
+    thermal = ("thermal",) if heat else ()
     wanted = kinds + thermal
     spent = tk.ensure_compiled(wanted) if not all(k in _compiled for k in wanted) else 0.0
     if thermal and "thermal" not in _compiled:
