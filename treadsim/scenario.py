@@ -27,7 +27,7 @@ from .scenario_fields import MAX_SIZE, MIN_SIZE
 from .scenario_schema import Scenario, SteadyTest, TransientTest
 from .scenario_thermal import SI_UNITS_BY_KEY
 
-__all__ = ["Scenario", "load_scenario", "loads_scenario", "locate", "dotted"]
+__all__ = ["Scenario", "load_scenario", "loads_scenario", "locate", "dotted", "read_input_text"]
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -37,33 +37,49 @@ def load_scenario(path: str | Path) -> Scenario:
         ScenarioError: the file is missing, is not TOML, or any value is invalid.
     """
     p = Path(path)
+    return loads_scenario(read_input_text(p, "scenario"), source=str(p))
+
+
+def read_input_text(path: Path, what: str) -> str:
+    """The UTF-8 text of the input file ``path`` (a ``what`` file: "scenario", "study"),
+    read within :data:`MAX_SCENARIO_BYTES`. A pipe is read (``<(sed ... base.toml)``);
+    a device or socket is refused without opening it (/dev/zero took all memory).
+
+    Raises:
+        ScenarioError: missing, a folder, a device, too large, or not UTF-8 (one line).
+    """
+    import stat
+
     try:
-        if p.exists() and not p.is_dir() and not p.is_file():    # a device, a pipe
-            raise ScenarioError("is not a regular file (a device, pipe or socket); a "
-                                "scenario is a TOML text file", file=str(p))
-        with open(p, "rb") as fh:
+        mode = path.stat().st_mode
+        if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) or stat.S_ISSOCK(mode):
+            raise ScenarioError(f"is not a regular file (a device or socket); a {what} file "
+                                "is a TOML text file", file=str(path))
+        with open(path, "rb") as fh:
             data = fh.read(MAX_SCENARIO_BYTES + 1)
     except FileNotFoundError:
-        raise ScenarioError("scenario file not found", file=str(p)) from None
+        raise ScenarioError(f"{what} file not found", file=str(path)) from None
     except OSError as exc:
-        raise ScenarioError(f"cannot be read ({exc.strerror or exc})", file=str(p)) from None
+        raise ScenarioError(f"cannot be read ({exc.strerror or exc})", file=str(path)) from None
     if len(data) > MAX_SCENARIO_BYTES:
-        raise ScenarioError(f"is larger than {MAX_SCENARIO_BYTES // (1 << 20)} MiB; a scenario "
-                            "is a text file of a few kB (tables of friction or pressure "
-                            "values in CSV files of their own)", file=str(p))
+        raise ScenarioError(f"is larger than {MAX_SCENARIO_BYTES // (1 << 20)} MiB; a {what} "
+                            "file is a text file of a few kB (tables of friction or pressure "
+                            "values in CSV files of their own)", file=str(path))
     try:
-        text = data.decode("utf-8")
+        return data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = data[:exc.start].count(b"\n") + 1
-        what = ("it is UTF-16: save it as UTF-8" if data[:2] in (b"\xff\xfe", b"\xfe\xff")
-                else f"byte 0x{data[exc.start]:02x} at line {line}")
-        raise ScenarioError(f"is not UTF-8 text ({what})", file=str(p)) from None
-    return loads_scenario(text, source=str(p))
+        utf16 = data[:2] in (b"\xff\xfe", b"\xfe\xff")
+        found = ("it is UTF-16: save it as UTF-8" if utf16
+                 else f"byte 0x{data[exc.start]:02x} at line {line}")
+        raise ScenarioError(f"is not UTF-8 text ({found})", file=str(path)) from None
+
 
 
 MAX_SCENARIO_BYTES = 8 << 20
-"""Largest scenario file read [bytes]: 8 MiB (the shipped ones are 1-3 kB; reading
-/dev/zero or a 10 MB string had taken all memory or 125 times the file's size)."""
+"""Largest scenario or study file read [bytes]: 8 MiB (the shipped ones are 1-3 kB;
+reading /dev/zero or a 10 MB string had taken all memory or 125 times the file's
+size)."""
 
 
 def loads_scenario(text: str, source: str = "<string>") -> Scenario:

@@ -317,20 +317,27 @@ def test_the_least_nx_is_the_same_in_every_message(compound_a_text, value, got):
 
 def test_files_that_are_not_scenario_text_are_refused_before_reading_them_whole(tmp_path):
     """A fuzz trial: `treadsim check /dev/zero` took all 24 GiB of memory (the OOM killer
-    ended it, no message), a FIFO blocked, a UTF-16 file was 'utf-8 codec can't
-    decode'."""
+    ended it, no message), a UTF-16 file was 'utf-8 codec can't decode'. A pipe is read
+    (`treadsim check <(sed ... base.toml)`), within the size bound; study files alike."""
     import os
+    import threading
 
     from treadsim import load_scenario
     from treadsim.scenario import MAX_SCENARIO_BYTES
+    from treadsim.study.study_file import load_study
 
     if Path("/dev/zero").exists():
-        with pytest.raises(ScenarioError, match="is not a regular file"):
+        with pytest.raises(ScenarioError, match="is not a regular file .a device or socket"):
             load_scenario("/dev/zero")
+        with pytest.raises(ScenarioError, match="a study file is a TOML text file"):
+            load_study("/dev/zero")
     fifo = tmp_path / "pipe.toml"
     os.mkfifo(fifo)
-    with pytest.raises(ScenarioError, match="pipe.toml: is not a regular file"):
-        load_scenario(fifo)          # refused without opening it (which would block)
+    shipped = Path(__file__).resolve().parents[2] / "scenarios" / "lat100_compound_A.toml"
+    writer = threading.Thread(target=lambda: fifo.write_bytes(shipped.read_bytes()))
+    writer.start()
+    assert load_scenario(fifo).name == "lat100-compound-A"
+    writer.join()
     big = tmp_path / "big.toml"
     big.write_bytes(b"#" * MAX_SCENARIO_BYTES + b"\n")
     with pytest.raises(ScenarioError, match="big.toml: is larger than 8 MiB"):

@@ -90,14 +90,10 @@ def load_study(path: str | Path) -> StudySpec:
     Raises:
         ScenarioError: missing, not TOML, or a value that is not valid (one line).
     """
+    from ..scenario import read_input_text
+
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError("study file not found", file=str(p)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"cannot be read ({exc})", file=str(p)) from None
-    return loads_study(text, source=str(p))
+    return loads_study(read_input_text(p, "study"), source=str(p))
 
 
 def loads_study(text: str, source: str = "<string>") -> StudySpec:
