@@ -269,12 +269,12 @@ def _characterize_load_sweeps(args: argparse.Namespace) -> tuple[list[str], list
         a_fit = ls.half_length(ls.load)
         values = {"load [N]": ls.load, f"stiffness [{unit}]": ls.stiffness,
                   "peak_force [N]": ls.peak_force, "friction [1]": ls.friction,
-                  "peak_over_load [1]": ls.peak_over_load,
                   f"sliding_slip [{'rad' if angle else '1'}]": ls.sliding_estimate,
                   f"stiffness_law [{unit}]": ls.stiffness_law(ls.load),
                   "half_length_law [m]": (a_fit if a_fit is not None
                                           else np.full(ls.load.size, np.nan)),
-                  "exponent [1]": np.full(ls.load.size, ls.exponent)}
+                  "exponent [1]": np.full(ls.load.size, ls.exponent),
+                  "peak_over_load [1]": ls.peak_over_load}     # last: columns keep places
         for name, v in values.items():
             columns.setdefault(name, []).extend(float(x) for x in v)
     wrote: list[str] = []

@@ -47,7 +47,8 @@ def checked(test: TestResult) -> TestResult:
     problem = _first_problem(test, converged)
     if problem is None:
         return test
-    return dataclasses.replace(test, status=Status.FAILED, message=problem)
+    message = f"{test.message}; {problem}" if test.message else problem   # keep a chatter note
+    return dataclasses.replace(test, status=Status.FAILED, message=message)
 
 
 def _first_problem(test: TestResult, converged: np.ndarray) -> str | None:

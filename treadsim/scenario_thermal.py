@@ -25,7 +25,7 @@ from pydantic import BeforeValidator, model_validator
 from . import units as u
 from .errors import quoted
 from .physical_limits import check_limit
-from .scenario_fields import Size, _Model, _number, _positive, _positive_q
+from .scenario_fields import MAX_SIZE, MIN_SIZE, _Model, _number, _positive, _positive_q
 
 if TYPE_CHECKING:
     from .scenario_schema import Friction, Scenario
@@ -181,6 +181,19 @@ _BULK_KEYS = ("initial_temperature", "convection", "ambient_temperature", "tread
               "dwell")
 
 
+def _tread_depth(v: Any) -> float:
+    x = _positive(u.to_si(v, u.LENGTH), "m")
+    if not MIN_SIZE <= x <= MAX_SIZE:
+        raise ValueError(f"must be from 1 um to 10 m (got {x:.6g} m): the depth of a tread's "
+                         "conduction layer (1e-300 m gave NaN forces, 1e300 m an internal "
+                         "error)")
+    return x
+
+
+TreadDepth = Annotated[float, BeforeValidator(_tread_depth)]
+"""``thermal.tread_depth`` [m]: from MIN_SIZE to MAX_SIZE, as the brush's lengths."""
+
+
 class Thermal(_Model):
     """``[thermal]``: the temperature a bristle tip sees (``model = "flash"``).
 
@@ -201,7 +214,7 @@ class Thermal(_Model):
     conductivity: Conductivity = RUBBER["conductivity"]
     density: Density = RUBBER["density"]
     heat_capacity: HeatCapacity = RUBBER["heat_capacity"]
-    tread_depth: Size | None = None                      # m, 1 um to 10 m
+    tread_depth: TreadDepth | None = None                # m, 1 um to 10 m
     dwell: _positive_q(u.TIME) | None = None             # s per steady point (bulk "history")
 
     @model_validator(mode="after")

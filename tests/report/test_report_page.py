@@ -111,8 +111,8 @@ def test_page_holds_tables_values_and_scenarios(made):
     for name in ("treadsim", "numpy", "numba", "python"):
         assert f"<td>{name}</td>" in page
     # the fitted friction is carried to the road with a caveat (new-user trial)
-    assert ('<p class="warn">friction.mu fitted on the lat100 counter-surface is carried to '
-            "the road unchanged") in page
+    assert ('<p class="warn">friction.mu fitted on the LAT100 disk is carried to the road '
+            "unchanged") in page
 
 
 @pytest.mark.slow

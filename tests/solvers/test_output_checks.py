@@ -57,3 +57,19 @@ def test_infinite_wear_fails_and_unconverged_points_are_not_judged():
                                        status=Status.SUCCESS)).status is Status.SUCCESS
     interrupted = dataclasses.replace(test, abrasion_rate=wear, status=Status.INTERRUPTED)
     assert checked(interrupted) is interrupted
+
+
+def test_shipped_thermal_and_transient_results_pass_the_checks():
+    """Real results, not made-up arrays: the thermal LAT100 sweep (temperatures, heat
+    flows, abrasion) and the transient step stay success under the checks solve
+    applies (review)."""
+    from pathlib import Path
+
+    import treadsim
+
+    scenarios = Path(__file__).resolve().parents[2] / "scenarios"
+    for name in ("lat100_compound_A_thermal.toml", "lat100_compound_A_step.toml"):
+        result = treadsim.solve(treadsim.load_scenario(scenarios / name), quiet=True)
+        assert result.status is Status.SUCCESS, (name, result.message)
+        for test in result.tests:
+            assert checked(test) is test

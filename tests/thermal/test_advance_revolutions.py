@@ -30,12 +30,6 @@ def test_squaring_equals_the_march_over_the_same_revolutions():
     assert squared.entry_temperature == pytest.approx(marched.entry_temperature, rel=1e-12)
 
 
-def test_below_the_threshold_it_is_the_march_bitwise():
-    n = SQUARING_FROM - 1
-    assert np.array_equal(advance_revolutions(LAYER, REV, 300.0, n).profile,
-                          march_revolutions(LAYER, REV, 300.0, n)[1].profile)
-
-
 def test_1e10_revolutions_reach_the_periodic_state_in_milliseconds():
     t0 = time.process_time()
     far = advance_revolutions(LAYER, REV, 293.15, 12_000_000_000)

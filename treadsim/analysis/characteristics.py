@@ -18,8 +18,10 @@ theoretical slip [-]) and the force ``F`` [N] of one sweep and returns
   ``F >= F_peak - sliding_tolerance |F_peak - F_0|`` ("within 1 % of the peak from", for
   the default tolerance). It is *not* the full-sliding slip: the brush force enters the
   band well before it slides fully (below). None when the curve still rises at the end
-  of the sweep: the peak is the last sample and the in-band points rise by more than
-  ``z`` standard errors of their slope (or there are fewer than 3 of them).
+  of the sweep: the peak is the last sample, and a line through the last half of the
+  in-band points (at least 3) rises by more than ``z`` standard errors of its slope and,
+  kept over all of them, would climb more than a quarter of the band (or there are
+  fewer than 3 in-band points).
 * **full sliding, brush estimate** (:attr:`Characteristics.sliding_estimate`): the
   closed-form brush slides fully at the theoretical slip ``sigma_sl = 3 mu F_z / C``
   (``docs/physics.md``); with ``mu F_z`` estimated by ``|F_peak - F_0|`` and C the
@@ -383,7 +385,7 @@ def _still_rising(s: FloatArray, f: FloatArray, z: float, peak: float, width: fl
     x = np.column_stack([np.ones(m), ts - ts.mean()])
     b, *_ = np.linalg.lstsq(x, tf, rcond=None)
     resid = tf - x @ b
-    se = math.sqrt(float(resid @ resid) / max(m - 2, 1) / float(np.sum((ts - ts.mean()) ** 2)))
+    se = math.sqrt(float(resid @ resid) / (m - 2) / float(np.sum((ts - ts.mean()) ** 2)))
     slope = float(b[1])
     climb = slope * float(s[-1] - s[0])
     return slope > z * se and climb > max(1e-9 * abs(peak), 0.25 * width)

@@ -67,7 +67,7 @@ def _force_names(test: TestResult, xname: str) -> list[str]:
     return ["fx", "fy"] if peak[other] > _DOMINANCE * peak[primary] else [primary]
 
 
-def _reference_style(label: str, group: str, j: int, n_groups: int) -> dict[str, object]:
+def _reference_style(label: str, j: int, n_groups: int) -> dict[str, object]:
     """Style and legend of the closed-form curve of group ``j``: dashed black for a single
     curve; for several (a load sweep) dashed in the group's colour without a legend entry
     of its own (the colour names the group, :func:`_legend_reference` the line style;
@@ -147,11 +147,11 @@ def steady_figure(test: TestResult, scenario_name: str = "",
         drawn = [y]
         for i, (label, idx) in enumerate(groups):
             ax.plot(x[idx], y[idx], "-o", ms=3, color=f"C{i % 10}", label=label or test.method)
-        for j, (glabel, idx) in enumerate(ref_groups):
+        for j, (_, idx) in enumerate(ref_groups):
             ry = displayed_output(reference, name)[idx] * scale
             drawn.append(ry)
             ax.plot(getattr(reference, xname)[idx] * factor, ry,
-                    **_reference_style(reference_label, glabel, j, len(ref_groups)))
+                    **_reference_style(reference_label, j, len(ref_groups)))
         _legend_reference(ax, reference_label, len(ref_groups))
         if name == "pneumatic_trail":
             note_trail_gap(ax, test)
@@ -218,8 +218,8 @@ def stationary_figure(test: TestResult, scenario_name: str = "",
         rlam = np.asarray(reference.stationary_fraction, dtype=np.float64)
         rpow = np.asarray(reference.frictional_power, dtype=np.float64)
         ref_groups = sweep_groups(reference, swept)
-        for j, (glabel, idx) in enumerate(ref_groups):
-            style = _reference_style(reference_label, glabel, j, len(ref_groups))
+        for j, (_, idx) in enumerate(ref_groups):
+            style = _reference_style(reference_label, j, len(ref_groups))
             ax.plot(rs[idx], rlam[idx], **style)
             ax.plot(rs[idx], 1.0 - rlam[idx], **{**style, "label": "_nolegend_"})
             if np.isfinite(rpow[idx]).any():

@@ -175,12 +175,12 @@ def run_pipeline(report: ReportData, progress: Callable[[str], None]) -> ReportD
                                   sigma=_sigma(i.sigma), threads=i.threads)
     report.road_text, report.carried = road_scenario_text(report.road, report.bristle)
     friction = [k for k in report.carried if k.startswith("friction.")]
-    if friction:        # a LAT100 disk's friction is not the road's
+    if friction and report.base.machine.kind == "lat100":   # the disk's is not the road's
         report.notes.append(
-            f"{', '.join(friction)} fitted on the {report.base.machine.kind} counter-surface "
-            f"is carried to the road unchanged: a road's friction differs from a test "
-            "disk's (corundum, asphalt, wet or dry), so the road forces beyond the linear "
-            "range scale with it; the stiffness values carry over as they are")
+            f"{', '.join(friction)} fitted on the LAT100 disk is carried to the road "
+            "unchanged: a road's friction differs from a test disk's (corundum, asphalt, "
+            "wet or dry), so the road forces beyond the linear range scale with it; the "
+            "stiffness values carry over as they are")
     names = road_tests(report.road)
     progress(f"[3/3] road prediction: {', '.join(t for t, _ in names)} of {i.road.name} with "
              f"the fitted compound")

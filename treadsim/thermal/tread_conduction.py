@@ -399,8 +399,9 @@ def advance_revolutions(layer: TreadLayer, revolution: Revolution, initial: Arra
     """The tread after ``n_revolutions`` revolutions from ``initial`` ("history"): the
     state of :func:`march_revolutions` (exact map) without the entry temperature of each
     revolution, from :data:`SQUARING_FROM` revolutions on by repeated squaring of the
-    affine map ``T -> phi T + c`` (the powers of one map commute; phi is a contraction, so
-    the squares stay bounded; rounding differs from the loop's in the last bits)."""
+    affine map ``T -> phi T + c`` (the powers of one map commute; phi's eigenvalues lie in
+    (0, 1], 1 only for an insulated tread, so the squares stay bounded and the offsets
+    grow at most linearly in n; rounding differs from the loop's in the last bits)."""
     if n_revolutions < SQUARING_FROM:
         return march_revolutions(layer, revolution, initial, n_revolutions, z=z)[1]
     z = default_grid(layer, revolution.contact_time) if z is None else np.asarray(z, float)
