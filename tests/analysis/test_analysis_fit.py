@@ -409,3 +409,9 @@ def test_the_si_unit_of_a_fitted_length_is_written_as_a_symbol():
             ).read_text(encoding="utf-8")
     spec = parameter_spec(tomllib.loads(text), "machine.track_radius", None, None, True)
     assert (spec.unit, spec.si_unit, spec.si_per_unit) == ("mm", "m", pytest.approx(1e-3))
+    # treadsim's SI units of the dimension, not pint's base units (kg/s^2 for N/m; review)
+    data = {"carcass": {"lateral_stiffness": "190 N/mm", "yaw_stiffness": "20.8 N*m/rad"},
+            "thermal": {"conductivity": "0.25 W/(m*K)"}}
+    for key, si in (("carcass.lateral_stiffness", "N/m"), ("carcass.yaw_stiffness", "N*m/rad"),
+                    ("thermal.conductivity", "W/(m*K)")):
+        assert parameter_spec(data, key, None, None, True).si_unit == si

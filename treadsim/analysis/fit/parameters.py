@@ -28,6 +28,26 @@ _SI_UNIT = {
 }
 
 
+def _si_unit_of(base: Any) -> str:
+    """The SI unit treadsim writes for the dimension of ``base`` (a pint quantity in base
+    units): ``N/m`` for a stiffness, ``W/(m*K)`` for a conductivity (pint's own would be
+    ``kg/s^2``, ``kg*m/K/s^3``); its compact base units when no dimension matches."""
+    for dim in vars(u).values():
+        if isinstance(dim, u.Dimension):
+            target = u.ureg.Quantity(1.0, dim.si_unit)
+            if target.dimensionality == base.dimensionality and _same_angle(target, base):
+                return dim.si_unit
+    return f"{base.units:~C}".replace("**", "^")
+
+
+def _same_angle(a: Any, b: Any) -> bool:
+    """Whether ``a`` and ``b`` (base units) carry the same power of radians (N*m vs
+    N*m/rad have the same dimensionality in pint)."""
+    def rad(q: Any) -> float:
+        return dict(q.to_base_units().unit_items()).get("radian", 0)
+    return rad(a) == rad(b)
+
+
 @dataclass
 class ParameterSpec:
     """How one fitted value maps to the normalised parameter x of the least squares.
@@ -92,7 +112,7 @@ def parameter_spec(data: dict[str, Any], name: str, start: float | None,
             si_per_unit = float(base.magnitude)
         except Exception as exc:  # noqa: BLE001 - pint raises many kinds
             raise ScenarioError(f"{name}: unit {quoted(unit)} not understood ({exc})") from None
-        si_unit = _SI_UNIT.get(path[-1], f"{base.units:~C}".replace("**", "^"))  # "m", not "meter"
+        si_unit = _SI_UNIT.get(path[-1]) or _si_unit_of(base)
     else:
         value, unit, si_per_unit, si_unit = float(raw), "", 1.0, ""
     if start is not None:
