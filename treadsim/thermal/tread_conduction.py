@@ -370,12 +370,7 @@ def march_revolutions(layer: TreadLayer, revolution: Revolution, initial: ArrayL
         raise ValueError(f"n_revolutions must be >= 0 (got {n_revolutions})")
     if method not in ("exact", "implicit"):
         raise ValueError(f"method must be 'exact' or 'implicit' (got {method!r})")
-    z = default_grid(layer, revolution.contact_time) if z is None else np.asarray(z, float)
-    p0 = _check_profile(initial, z)
-    if layer.base_temperature is not None:
-        p0[-1] = layer.base_temperature
-    t = _free_nodes(layer, p0)
-    rmap = _revolution_map(layer, z, revolution)
+    z, p0, t, rmap = _start(layer, revolution, initial, z)
     step = (_ImplicitRevolution(_system(layer, z), layer, revolution, steps_per_contact,
                                 steps_per_free) if method == "implicit" else None)
     entries = [float(p0[0])]
@@ -383,6 +378,19 @@ def march_revolutions(layer: TreadLayer, revolution: Revolution, initial: ArrayL
         t = rmap.phi @ t + rmap.c if step is None else step(t)
         entries.append(float(t[0]))
     return np.array(entries), _result(layer, z, rmap, t)
+
+
+def _start(layer: TreadLayer, revolution: Revolution, initial: ArrayLike,
+           z: NDArray[np.float64] | None
+           ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                      _RevolutionMap]:
+    """The node depths (default :func:`default_grid`), the initial profile on them (a
+    held base at its temperature), its free nodes and the exact revolution map."""
+    z = default_grid(layer, revolution.contact_time) if z is None else np.asarray(z, float)
+    p0 = _check_profile(initial, z)
+    if layer.base_temperature is not None:
+        p0[-1] = layer.base_temperature
+    return z, p0, _free_nodes(layer, p0), _revolution_map(layer, z, revolution)
 
 
 SQUARING_FROM = 4096
@@ -404,12 +412,7 @@ def advance_revolutions(layer: TreadLayer, revolution: Revolution, initial: Arra
     grow at most linearly in n; rounding differs from the loop's in the last bits)."""
     if n_revolutions < SQUARING_FROM:
         return march_revolutions(layer, revolution, initial, n_revolutions, z=z)[1]
-    z = default_grid(layer, revolution.contact_time) if z is None else np.asarray(z, float)
-    p0 = _check_profile(initial, z)
-    if layer.base_temperature is not None:
-        p0[-1] = layer.base_temperature
-    t = _free_nodes(layer, p0)
-    rmap = _revolution_map(layer, z, revolution)
+    z, _, t, rmap = _start(layer, revolution, initial, z)
     power, offset = rmap.phi, rmap.c            # the map applied 2^k times
     n = int(n_revolutions)
     while n:
