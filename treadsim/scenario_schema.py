@@ -499,6 +499,9 @@ class Program(_Model):
 
     @model_validator(mode="after")
     def _lengths(self) -> Program:
+        if len(self.distance) < 2:      # a single value: not a programme over distance
+            raise ValueError(f"distance must be a list of at least 2 distances from 0 (got "
+                             f"{self.distance[0]:g} m alone), e.g. [\"0 mm\", \"30 mm\"]")
         if self.distance[0] != 0.0 or np.any(np.diff(self.distance) < 0):
             raise ValueError("distance must start at 0 and never decrease")
         if self.slip_ratio is not None and any(k <= -1.0 for k in self.slip_ratio):

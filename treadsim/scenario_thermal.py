@@ -17,6 +17,7 @@ the physics: ``docs/physics.md`` Sects. 5-8.
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
@@ -289,6 +290,10 @@ class Wear(_Model):
             raise ValueError(f"energy_exponent = {self.energy_exponent!r} needs "
                              "reference_work_per_area (w_ref in abradability * w_ref * "
                              "(w / w_ref)^n, so that abradability keeps its unit)")
+        if self.energy_exponent == 1.0 and self.reference_work_per_area is not None:
+            logging.getLogger(__name__).warning(
+                "wear.reference_work_per_area has no effect with energy_exponent = 1 "
+                "(abradability * w_ref * (w / w_ref)^1 is abradability * w)")
         return self
 
 

@@ -116,3 +116,24 @@ def test_a_speed_of_1e_300_m_per_s_is_refused():
     slow_peak = _edited("lat100_compound_A_thermal.toml", 'v_peak = "0.3 m/s"',
                         'v_peak = "1e-16 m/s"')
     assert loads_scenario(slow_peak).friction.v_peak == 1e-16
+
+
+def test_a_programme_of_one_distance_says_it_needs_a_list():
+    """'30 mm' alone was refused as 'must start at 0 and never decrease'."""
+    text = _edited("lat100_compound_A_step.toml",
+                   'distance = ["0 mm", "15 mm", "20 mm", "30 mm"]\n'
+                   'slip_angle = ["2 deg", "2 deg", "10 deg", "10 deg"]',
+                   'distance = "30 mm"')
+    with pytest.raises(ScenarioError, match=r"distance must be a list of at least 2 distances "
+                                            r"from 0 \(got 0.03 m alone\)"):
+        loads_scenario(text, source="s.toml")
+
+
+def test_a_reference_work_without_an_exponent_is_said_to_do_nothing(caplog):
+    import logging
+
+    text = _edited("lat100_compound_A_thermal.toml", 'abradability = "0.05 mm^3/(N*m)"',
+                   'abradability = "0.05 mm^3/(N*m)"\nreference_work_per_area = "1 kJ/m^2"')
+    with caplog.at_level(logging.WARNING):
+        loads_scenario(text)
+    assert "wear.reference_work_per_area has no effect with energy_exponent = 1" in caplog.text
