@@ -279,3 +279,26 @@ def test_zero_slip_from_the_undeformed_state_gives_no_force(law):
     assert np.all(out[:, L.O_STICK_AREA] == out[:, L.O_LOADED_AREA])
     assert np.all(ex == 0.0) and np.all(ey == 0.0) and np.all(cstate == 0.0)
     assert np.all(eout[:, L.E_ITER] == 1)
+
+
+def test_an_unconverged_coulomb_point_is_not_called_chatter():
+    """Two passes are too few for an elastic carcass to settle: the message says the forces
+    are still changing, not 'chatter ... friction falling with sliding speed' (which a
+    coulomb law cannot do; fuzz trial)."""
+    import re
+    from pathlib import Path
+
+    import treadsim
+
+    text = (Path(__file__).resolve().parents[2] / "scenarios" / "lat100_compound_A_elastic.toml"
+            ).read_text(encoding="utf-8")
+    text = text.replace('slip_angle = { start = "0 deg", stop = "60 deg", num = 121 }',
+                        'slip_angle = ["5 deg", "20 deg"]')
+    text = re.sub(r"nx = \d+", "nx = 30", text)
+    text = re.sub(r"ny = \d+", "ny = 2", text) + "\n[steady_state]\nmax_passes = 2\n"
+    scenario = treadsim.loads_scenario(text)
+    scenario = scenario.model_copy(update={"test": scenario.test[:1]})
+    result = treadsim.solve(scenario, quiet=True)
+    assert result.status == "failed"
+    assert "no steady state after 2 passes (forces still changing)" in result.message
+    assert "chatter" not in result.message
