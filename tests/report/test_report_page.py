@@ -165,3 +165,19 @@ def test_without_a_closed_form_start_the_bristle_fit_starts_from_the_base(tmp_pa
     assert cli.main(_args(p, out)) == 0
     page = out.read_text(encoding="utf-8")
     assert "no closed-form start" in page and page.count("data:image/png;base64,") == 2
+
+
+def test_the_road_files_warnings_are_given_once(tmp_path, caplog):
+    """The report reads the road file, then twice the road scenario with the compound
+    written in (the check and the prediction): a coarse grid's warning had come three
+    times (review)."""
+    import logging
+
+    p = _small_inputs(tmp_path)
+    road = tomllib.loads(p["road"].read_text())
+    road["grid"] = {"nx": 10, "ny": 2}
+    (tmp_path / "coarse.toml").write_text(dumps_toml(road))
+    with caplog.at_level(logging.WARNING):
+        assert cli.main(_args({**p, "road": tmp_path / "coarse.toml"},
+                              tmp_path / "r.html")) == 0
+    assert sum("grid.nx = 10 is coarse" in r.getMessage() for r in caplog.records) == 1

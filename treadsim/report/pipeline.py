@@ -132,11 +132,16 @@ def predicted_scenario(text: str, carried: dict[str, str], path: Path) -> Scenar
     :func:`road_scenario_text`), read; one line naming the road file and the values
     carried when it does not take them (a fitted ``friction.mu`` into a road scenario
     whose law has no ``mu``): the error's own line would be one of the generated text."""
+    schema_log = logging.getLogger("treadsim.scenario_schema")
+    level = schema_log.level
+    schema_log.setLevel(logging.ERROR)  # the road file's warnings were given as it was read
     try:
         return loads_scenario(text, source=str(path))
     except ScenarioError as err:
         raise ScenarioError(f"cannot take the fitted compound values ({', '.join(carried)}) "
                             f"into its scenario: {err.what}", file=str(path)) from None
+    finally:
+        schema_log.setLevel(level)
 
 
 def road_tests(road: Scenario) -> list[tuple[str, str]]:
