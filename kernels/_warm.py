@@ -67,6 +67,11 @@ one process 81.4 s (the parallel ones share the row functions of the plain loop'
 kernel compiled as one, before the variants, 74.6 s the same hour); ``thermal`` 20.2 s
 (38.3 s while its row functions were compiled for a signed and an unsigned row index)."""
 
+SPEED_FACTOR_BOUND = 2.0
+"""The machine's speed factor of :func:`expected_seconds` lies within [1/2, 2]: a compile
+timed beside other work (4.5x its estimate in a new-user trial) had made the next kind's
+estimate 95 s for a compile of 25 s."""
+
 TIMES_FILE = "treadsim-compile-times.json"
 """The last compile of each kind, in the folder that holds the caches: ``{kind:
 {"seconds": s, "expected": EXPECTED_S[kind] then, "digest": kernel source digest}}``
@@ -119,11 +124,13 @@ def expected_seconds(kinds, records: dict[str, dict], digest: str) -> float:
     ``records`` of :data:`TIMES_FILE`: a kind's last time when it was of this source;
     else its :data:`EXPECTED_S` times this machine's speed, the median over the records
     of other sources or kinds of their seconds over the estimate they had
-    (``expected``); EXPECTED_S alone without such records. (A kernel change can halve a
+    (``expected``), within :data:`SPEED_FACTOR_BOUND`; EXPECTED_S alone without such
+    records. (A kernel change can halve a
     kind's compile time: its time before would be a poor estimate.)"""
     factors = [r["seconds"] / r["expected"] for r in records.values()
                if r.get("expected", 0.0) > 0.0]
     speed = statistics.median(factors) if factors else 1.0
+    speed = min(max(speed, 1.0 / SPEED_FACTOR_BOUND), SPEED_FACTOR_BOUND)
     total = 0.0
     for kind in kinds:
         record = records.get(kind, {})

@@ -59,3 +59,14 @@ def test_a_recorded_time_is_read_back_with_this_source_and_the_table_estimate(
     assert _warm._load_times() == {
         "thermal": {"seconds": 12.35, "expected": EXPECTED_S["thermal"], "digest": "d1"}}
     assert expected_seconds(["thermal"], _warm._load_times(), "d1") == 12.35
+
+
+def test_the_speed_factor_is_bounded_by_two_either_way():
+    """A compile timed beside other work, 4.5x its estimate, had made the next kind's
+    estimate 4.5x the table's (95 s for a compile of 25 s; new-user trial)."""
+    slow = {"rigid-isotropic": {"seconds": 54.0, "expected": 12.0, "digest": "old"}}
+    assert expected_seconds(["thermal"], slow, "new") == pytest.approx(
+        _warm.SPEED_FACTOR_BOUND * EXPECTED_S["thermal"])
+    fast = {"rigid-isotropic": {"seconds": 1.2, "expected": 12.0, "digest": "old"}}
+    assert expected_seconds(["thermal"], fast, "new") == pytest.approx(
+        EXPECTED_S["thermal"] / _warm.SPEED_FACTOR_BOUND)
